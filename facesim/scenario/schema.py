@@ -1,0 +1,192 @@
+"""Scenario schema: frozen dataclasses, one per TOML table, with documented defaults.
+
+Every field is SI unless its name says otherwise. Each default names its source:
+"paper" (Ma et al. 2025, Tables 1–3 and §4.4) or "assumed", with the reason.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from facesim.model import TsrParams
+
+
+@dataclass(frozen=True)
+class RoofRock:
+    """Roof rock of the pillar (Table 1) and the roof criterion in force."""
+
+    sigma_t_pa: float = 1.2e6  # paper, Table 1: roof tensile strength
+    q0_pa: float = 0.28e6  # assumed: physical rock load; gives p_min ≈ 0.021 MPa at b = 30 m (plate form)
+    paper_q0_pa: float = 233e6  # paper, Table 1: q0 as printed, used only by criterion "paper"
+    a_m: float = 15.0  # paper, Table 1: length of the empty roof along the side walls
+    delta_m: float = 4.0  # paper, Table 1: roof thickness
+    criterion: str = "plate"  # "plate" (governing form), "paper" (Eq. 21 as printed) or "fixed"
+    p_min_fixed_pa: float = 0.02e6  # paper, §3: the p_min its simulations adopt; used by "fixed"
+
+
+@dataclass(frozen=True)
+class FloorRock:
+    """Floor rock and its bearing limit p_max = C·σb (Eq. 22)."""
+
+    ucs_pa: float = 4.1e6  # paper: floor uniaxial compressive strength σb
+    c: float = 0.05  # paper: defect coefficient C
+    youngs_modulus_pa: float = 34e9  # paper, Table 4: sandstone
+    poisson_ratio: float = 0.233  # paper, Table 4: sandstone
+
+
+@dataclass(frozen=True)
+class FaceParams:
+    """The face: a short wall between two roadways, b = length_m along y."""
+
+    length_m: float = 30.0  # paper: b = 30 m
+    seam_height_m: float = 3.0  # paper, Table 3: H = 3 m roof to floor
+    web_depth_m: float = 0.8  # paper, §4.4: one 0.8 m drive per cut
+    section_width_m: float = 4.0  # assumed: two 2 m wide TSRs side by side
+    tsr_width_m: float = 2.0  # assumed: 2 m plan width of a TSR
+    coal_density_kg_m3: float = 1350.0  # assumed: typical bituminous coal
+    roof: RoofRock = field(default_factory=RoofRock)
+    floor: FloorRock = field(default_factory=FloorRock)
+
+
+@dataclass(frozen=True)
+class CutterParams:
+    """The cutting robot on the conveyor."""
+
+    cutting_speed_m_per_min: float = 3.0  # assumed: short-wall shearer cutting a 0.8 m web
+    sump_time_s: float = 120.0  # assumed: sumping into a new web at each section
+    flit_speed_m_per_min: float = 12.0  # assumed: unloaded return run
+    mass_kg: float = 25_000.0  # assumed: short-wall cutter
+
+
+@dataclass(frozen=True)
+class ConveyorParams:
+    """The scraper conveyor: a chain of pans across the face."""
+
+    pan_length_m: float = 1.5  # assumed: standard AFC pan
+    pan_width_m: float = 0.8  # assumed: pan plan width
+    pan_mass_kg: float = 1_500.0  # assumed: pan with its share of chain
+    max_articulation_deg: float = 1.0  # assumed: horizontal articulation per joint
+    push_stroke_m: float = 0.9  # assumed: must exceed the web depth
+    push_force_n: float = 200e3  # assumed: push-cylinder thrust limit
+    push_speed_m_per_s: float = 0.02  # assumed: advance speed of a push cylinder
+    floor_friction: float = 0.4  # assumed: steel pan on a cut coal floor
+
+
+@dataclass(frozen=True)
+class DriveParams:
+    """The drive under pressure of each TSR part (MODEL.md §4.4)."""
+
+    duration_s: float = 60.0  # paper, §4.4: 0.8 m in 60 s
+    ramp_s: float = 16.0  # paper, §4.4: accelerate over 0–16 s
+    transition_s: float = 10.0  # paper, §4.4: 60–70 s between push and pull
+    stable_pressure_pa: float = 0.2e6  # paper: P12s = P22s = 0.2 MPa
+    support_1_pressure_pa: float = 0.1e6  # paper: P12d = 0.1 MPa while support 1 moves
+    support_2_pressure_pa: float = 0.07e6  # paper: P22d ≈ 0.07 MPa while support 2 moves
+    setpoint_rule: str = "paper"  # "paper" (the values above) or "balanced" (§4.4 optimiser)
+    a_max: float = 0.2  # paper: largest acceleration while driving, m/s²
+    reset_time_s: float = 15.0  # assumed: time to lower or reset a support's pressure
+
+
+@dataclass(frozen=True)
+class TsrRobotParams:
+    """A TSR: the paper's force model plus its moving cylinders."""
+
+    model: TsrParams = field(default_factory=TsrParams)
+    thrust_limit_n: float = 600e3  # assumed: above the 427 kN breakaway of §4.4
+    area_ratio: float = 1.3  # paper, §4.4: pull limit = thrust / 1.3
+    stroke_m: float = 0.9  # assumed: must exceed the web depth
+    drive: DriveParams = field(default_factory=DriveParams)
+
+
+@dataclass(frozen=True)
+class PlatformParams:
+    """A drilling and anchoring platform, pulled by its TSR group."""
+
+    mass_kg: float = 12_000.0  # assumed: two-rig bolting platform
+    floor_friction: float = 0.3  # assumed: like the TSR's fs
+    bolts_per_row: int = 4  # assumed: 4 roof bolts across a 4 m section
+    time_per_bolt_s: float = 180.0  # assumed: drill, insert, tension one bolt
+    rigs: int = 2  # assumed: two drill rigs per platform
+    pull_duration_s: float = 60.0  # assumed: like one TSR drive
+    length_m: float = 3.0  # assumed: plan length behind support 2
+
+
+@dataclass(frozen=True)
+class EndSupportParams:
+    """End supports at the two face ends, moved as fixed-duration moves."""
+
+    count: int = 2  # one at each roadway end
+    move_time_s: float = 300.0  # assumed: advance one end support by a web
+    width_m: float = 1.5  # assumed: plan width of an end support
+
+
+@dataclass(frozen=True)
+class RobotsParams:
+    """Every robot kind on the face."""
+
+    cutter: CutterParams = field(default_factory=CutterParams)
+    conveyor: ConveyorParams = field(default_factory=ConveyorParams)
+    tsr: TsrRobotParams = field(default_factory=TsrRobotParams)
+    platform: PlatformParams = field(default_factory=PlatformParams)
+    end_supports: EndSupportParams = field(default_factory=EndSupportParams)
+
+
+@dataclass(frozen=True)
+class StrategyParams:
+    """How the scheduler sequences the robots."""
+
+    name: str = "paper"  # "paper", "pipelined" or "bidirectional"
+    pipeline_depth: int = 2  # groups that may work behind the cutter at once ("pipelined")
+    partial_pushes: int = 0  # 0: as many as the S-bend needs; n: split each push into n
+
+
+@dataclass(frozen=True)
+class RunParams:
+    """One run."""
+
+    hours: float = 8.0  # one shift
+    seed: int = 0
+    dt_s: float = 0.05  # physics step
+    fidelity: str = "physics"  # "physics" (pymunk) or "fast" (closed form)
+
+
+@dataclass(frozen=True)
+class RobotDelay:
+    """Random breakdowns of one robot kind (exponential MTBF and MTTR)."""
+
+    mtbf_h: float = 20.0  # assumed
+    mttr_h: float = 0.5  # assumed
+
+
+@dataclass(frozen=True)
+class DelaysParams:
+    """Random delays, seeded from the run's seed; off by default."""
+
+    enabled: bool = False
+    cutter: RobotDelay = field(default_factory=RobotDelay)
+    conveyor: RobotDelay = field(default_factory=RobotDelay)
+    tsr: RobotDelay = field(default_factory=RobotDelay)
+    platform: RobotDelay = field(default_factory=RobotDelay)
+
+
+@dataclass(frozen=True)
+class RewardWeights:
+    """Weights of the PettingZoo env's named reward terms."""
+
+    advance: float = 1.0  # per metre of face advance
+    roof_exposure: float = -0.01  # per m²·h of unsupported roof
+    gate_violation: float = -1.0  # per refused or invalid command
+    fault: float = -1.0  # per fault event
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A whole scenario file."""
+
+    name: str = "scenario"
+    face: FaceParams = field(default_factory=FaceParams)
+    robots: RobotsParams = field(default_factory=RobotsParams)
+    strategy: StrategyParams = field(default_factory=StrategyParams)
+    run: RunParams = field(default_factory=RunParams)
+    delays: DelaysParams = field(default_factory=DelaysParams)
+    reward: RewardWeights = field(default_factory=RewardWeights)
