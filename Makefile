@@ -1,0 +1,39 @@
+# facesim: two commands on a fresh machine. Each sets up its own .venv.
+#   make run    one shift of the 30 m face: KPIs and a Rerun recording
+#   make test   linters and tests
+#   make bench  the benchmarks in benchmarks/
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+OUT := out
+
+.PHONY: run test lint bench clean
+
+$(VENV)/bin/python:
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+
+# Installs are skipped while pyproject.toml is unchanged.
+$(VENV)/.stamp-run: pyproject.toml | $(VENV)/bin/python
+	$(PY) -m pip install -q -e .
+	touch $@
+
+$(VENV)/.stamp-dev: pyproject.toml | $(VENV)/bin/python
+	$(PY) -m pip install -q -e '.[dev]'
+	touch $@ $(VENV)/.stamp-run
+
+run: $(VENV)/.stamp-run
+	$(PY) -m facesim validate
+
+lint: $(VENV)/.stamp-dev
+	$(PY) -m ruff check facesim tests benchmarks
+	$(PY) -m ruff format --check facesim tests benchmarks
+
+test: lint
+	$(PY) -m pytest
+
+bench: $(VENV)/.stamp-dev
+	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
+
+clean:
+	rm -rf $(VENV) $(OUT) .pytest_cache .ruff_cache .hypothesis
