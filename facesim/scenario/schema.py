@@ -6,7 +6,9 @@ Every field is SI unless its name says otherwise. Each default names its source:
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 from facesim.model import TsrParams
 
@@ -137,7 +139,9 @@ class StrategyParams:
 
     name: str = "paper"  # "paper", "pipelined" or "bidirectional"
     pipeline_depth: int = 2  # groups that may work behind the cutter at once ("pipelined")
-    partial_pushes: int = 0  # 0: as many as the S-bend needs; n: split each push into n
+    partial_pushes: int = 0  # 0 or 1: one push per section and web; n: n passes of web/n
+    max_unsupported_length_m: float = 24.0  # assumed: cut roof length ahead of the TSRs;
+    # must exceed one S-bend (16.5 m at 1°, 1.5 m pans) plus a section (4 m)
 
 
 @dataclass(frozen=True)
@@ -190,3 +194,9 @@ class Scenario:
     run: RunParams = field(default_factory=RunParams)
     delays: DelaysParams = field(default_factory=DelaysParams)
     reward: RewardWeights = field(default_factory=RewardWeights)
+
+    def with_overrides(self, overrides: Mapping[str, Any]) -> Scenario:
+        """A copy with dotted-path overrides (``{"face.length_m": 20}``), validated like a file."""
+        from facesim.scenario.loader import with_overrides  # the loader imports this module
+
+        return with_overrides(self, overrides)
