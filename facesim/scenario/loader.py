@@ -1,0 +1,505 @@
+"""Load a scenario TOML file into the frozen dataclasses of ``schema``, validating every field.
+
+The loader walks the dataclasses by their type hints, so a new schema field is loaded
+without code here; give it a range in ``_RANGES`` (or a choice in ``_CHOICES``).
+Every problem raises :class:`facesim.errors.ScenarioError` naming the field's dotted
+path and what was expected. A face length outside 15–40 m (or a roof criterion outside
+its range of validity) is not an error: it is reported with ``warnings.warn`` as a
+:class:`ScenarioWarning`, and ``facesim check`` lists it too.
+
+The ``[robots.tsr]`` table takes the fields of :class:`facesim.model.TsrParams`
+(m1, S11, fs, L1, …) directly, next to ``thrust_limit_n``, ``area_ratio``,
+``stroke_m`` and the ``[robots.tsr.drive]`` subtable.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import numbers
+import os
+import tomllib
+import warnings
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, get_type_hints
+
+from facesim.errors import ScenarioError
+from facesim.model import TsrParams, roof_pressure
+from facesim.scenario import derived
+from facesim.scenario.schema import (
+    ConveyorParams,
+    CutterParams,
+    DriveParams,
+    EndSupportParams,
+    FaceParams,
+    FloorRock,
+    PlatformParams,
+    RewardWeights,
+    RobotDelay,
+    RoofRock,
+    RunParams,
+    Scenario,
+    StrategyParams,
+    TsrRobotParams,
+)
+
+FACE_LENGTH_RANGE_M = (15.0, 40.0)  # issue 4: the short-wall faces facesim is built for
+MAX_FILE_BYTES = 1_000_000  # a scenario is a few kB; refuse anything absurd before parsing
+DAY_S = 86_400.0
+
+
+class ScenarioWarning(UserWarning):
+    """A scenario that loads but lies outside the range facesim was built and checked for."""
+
+
+@dataclass(frozen=True)
+class _Range:
+    """Closed or open numeric interval; ``None`` for an end means unbounded."""
+
+    low: float | None
+    high: float | None
+    low_open: bool = False
+    high_open: bool = False
+
+    def too_low(self, value: float) -> bool:
+        """True when ``value`` lies below the interval."""
+        if self.low is None:
+            return False
+        return value <= self.low if self.low_open else value < self.low
+
+    def too_high(self, value: float) -> bool:
+        """True when ``value`` lies above the interval."""
+        if self.high is None:
+            return False
+        return value >= self.high if self.high_open else value > self.high
+
+    def describe(self, kind: str, value: float) -> str:
+        """What was expected of ``value``, naming the end it crossed."""
+        if self.too_low(value):
+            return f"{kind} {'>' if self.low_open else '>='} {self.low:g}"
+        return f"{kind} {'<' if self.high_open else '<='} {self.high:g}"
+
+
+def _pos(high: float) -> _Range:
+    return _Range(0.0, high, low_open=True)
+
+
+def _nonneg(high: float) -> _Range:
+    return _Range(0.0, high)
+
+
+_FRICTION = _pos(2.0)
+_DURATION_S = _pos(DAY_S)
+_PRESSURE_PA = _pos(1e8)
+_FORCE_N = _pos(1e8)
+_MASS_KG = _pos(1e6)
+_AREA_M2 = _pos(1e3)
+
+# Every numeric field's admissible range; fields not listed must only be finite.
+_RANGES: dict[tuple[type, str], _Range] = {
+    (FaceParams, "length_m"): _pos(1_000.0),
+    (FaceParams, "seam_height_m"): _pos(10.0),
+    (FaceParams, "web_depth_m"): _pos(2.0),
+    (FaceParams, "section_width_m"): _pos(100.0),
+    (FaceParams, "tsr_width_m"): _pos(10.0),
+    (FaceParams, "coal_density_kg_m3"): _pos(5_000.0),
+    (RoofRock, "sigma_t_pa"): _pos(1e9),
+    (RoofRock, "q0_pa"): _nonneg(1e9),
+    (RoofRock, "paper_q0_pa"): _nonneg(1e9),
+    (RoofRock, "a_m"): _pos(1_000.0),
+    (RoofRock, "delta_m"): _pos(100.0),
+    (RoofRock, "p_min_fixed_pa"): _nonneg(1e8),
+    (FloorRock, "ucs_pa"): _pos(1e9),
+    (FloorRock, "c"): _Range(0.0, 1.0, low_open=True),
+    (FloorRock, "youngs_modulus_pa"): _pos(1e12),
+    (FloorRock, "poisson_ratio"): _Range(0.0, 0.5, high_open=True),
+    (CutterParams, "cutting_speed_m_per_min"): _pos(100.0),
+    (CutterParams, "sump_time_s"): _DURATION_S,
+    (CutterParams, "flit_speed_m_per_min"): _pos(200.0),
+    (CutterParams, "mass_kg"): _MASS_KG,
+    (ConveyorParams, "pan_length_m"): _Range(0.1, 10.0),
+    (ConveyorParams, "pan_width_m"): _pos(5.0),
+    (ConveyorParams, "pan_mass_kg"): _pos(1e5),
+    (ConveyorParams, "max_articulation_deg"): _Range(0.01, 30.0),
+    (ConveyorParams, "push_stroke_m"): _pos(5.0),
+    (ConveyorParams, "push_force_n"): _FORCE_N,
+    (ConveyorParams, "push_speed_m_per_s"): _pos(10.0),
+    (ConveyorParams, "floor_friction"): _FRICTION,
+    (DriveParams, "duration_s"): _DURATION_S,
+    (DriveParams, "ramp_s"): _DURATION_S,
+    (DriveParams, "transition_s"): _nonneg(DAY_S),
+    (DriveParams, "stable_pressure_pa"): _PRESSURE_PA,
+    (DriveParams, "support_1_pressure_pa"): _PRESSURE_PA,
+    (DriveParams, "support_2_pressure_pa"): _PRESSURE_PA,
+    (DriveParams, "a_max"): _pos(10.0),
+    (DriveParams, "reset_time_s"): _nonneg(DAY_S),
+    (TsrRobotParams, "thrust_limit_n"): _FORCE_N,
+    (TsrRobotParams, "area_ratio"): _Range(1.0, 10.0),
+    (TsrRobotParams, "stroke_m"): _pos(5.0),
+    (TsrParams, "m1"): _MASS_KG,
+    (TsrParams, "m2"): _MASS_KG,
+    (TsrParams, "m_beam1"): _MASS_KG,
+    (TsrParams, "m_beam2"): _MASS_KG,
+    (TsrParams, "S11"): _AREA_M2,
+    (TsrParams, "S12"): _AREA_M2,
+    (TsrParams, "S21"): _AREA_M2,
+    (TsrParams, "S22"): _AREA_M2,
+    (TsrParams, "fs"): _FRICTION,
+    (TsrParams, "fd"): _FRICTION,
+    (TsrParams, "v_st"): _pos(10.0),
+    (TsrParams, "g"): _pos(100.0),
+    (TsrParams, "n_cylinders"): _Range(2, 64),
+    (TsrParams, "H"): _pos(20.0),
+    (TsrParams, "H1"): _pos(20.0),
+    (TsrParams, "H2"): _pos(20.0),
+    **{(TsrParams, f"L{i}"): _nonneg(100.0) for i in range(1, 9)},
+    (PlatformParams, "mass_kg"): _MASS_KG,
+    (PlatformParams, "floor_friction"): _FRICTION,
+    (PlatformParams, "bolts_per_row"): _Range(1, 100),
+    (PlatformParams, "time_per_bolt_s"): _DURATION_S,
+    (PlatformParams, "rigs"): _Range(1, 20),
+    (PlatformParams, "pull_duration_s"): _DURATION_S,
+    (PlatformParams, "length_m"): _pos(50.0),
+    (EndSupportParams, "count"): _Range(2, 10),
+    (EndSupportParams, "move_time_s"): _DURATION_S,
+    (EndSupportParams, "width_m"): _pos(10.0),
+    (StrategyParams, "pipeline_depth"): _Range(1, 1_000),
+    (StrategyParams, "partial_pushes"): _Range(0, 100),
+    (RunParams, "hours"): _pos(10_000.0),
+    (RunParams, "seed"): _Range(0, 2**63 - 1),
+    (RunParams, "dt_s"): _pos(10.0),
+    (RobotDelay, "mtbf_h"): _pos(1e6),
+    (RobotDelay, "mttr_h"): _pos(1e4),
+    **{(RewardWeights, f.name): _Range(-1e6, 1e6) for f in dataclasses.fields(RewardWeights)},
+}
+
+_CHOICES: dict[tuple[type, str], tuple[str, ...]] = {
+    (RoofRock, "criterion"): ("plate", "paper", "fixed"),
+    (DriveParams, "setpoint_rule"): ("paper", "balanced"),
+    (StrategyParams, "name"): ("paper", "pipelined", "bidirectional"),
+    (RunParams, "fidelity"): ("physics", "fast"),
+}
+
+# Tables whose one dataclass field is spread over the table's own keys.
+_FLATTENED: dict[type, str] = {TsrRobotParams: "model"}
+
+_FINITE = _Range(-1e300, 1e300)
+
+
+def _show(value: Any) -> str:
+    """A short one-line rendering of a user's value."""
+    if isinstance(value, Mapping):
+        return "a table"
+    if isinstance(value, list | tuple):
+        return "an array"
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _join(path: str, key: str) -> str:
+    return f"{path}.{key}" if path else key
+
+
+def _read_scalar(hint: Any, value: Any, path: str, owner: type, name: str) -> Any:
+    """Validate one scalar against its type hint, range and choices; return it typed."""
+    if hint is bool:
+        if not isinstance(value, bool):
+            raise ScenarioError(path, f"expected true or false, got {_show(value)}")
+        return value
+    if hint is str:
+        if not isinstance(value, str):
+            raise ScenarioError(path, f"expected a string, got {_show(value)}")
+        choices = _CHOICES.get((owner, name))
+        if choices is not None and value not in choices:
+            raise ScenarioError(path, f"expected one of {', '.join(choices)}, got {_show(value)}")
+        return value
+    if hint is int:
+        kind = "a whole number"
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+            raise ScenarioError(path, f"expected {kind}, got {_show(value)}")
+        value = int(value)
+    elif hint is float:
+        kind = "a number"
+        if isinstance(value, bool) or not isinstance(value, numbers.Real):
+            raise ScenarioError(path, f"expected {kind}, got {_show(value)}")
+        if not isinstance(value, numbers.Integral) and not math.isfinite(value):
+            raise ScenarioError(path, f"expected a finite number, got {_show(value)}")
+    else:
+        raise TypeError(f"schema field {path} has unsupported type {hint!r}")
+    allowed = _RANGES.get((owner, name), _FINITE)
+    # Compare before float(): a huge TOML integer would overflow the conversion.
+    if allowed.too_low(value) or allowed.too_high(value):
+        raise ScenarioError(path, f"expected {allowed.describe(kind, value)}, got {_show(value)}")
+    return value if hint is int else float(value)
+
+
+def _build(cls: type, table: Any, path: str) -> Any:
+    """Build dataclass ``cls`` from a TOML table, recursively, refusing unknown keys."""
+    if not isinstance(table, Mapping):
+        raise ScenarioError(path or "scenario", f"expected a table, got {_show(table)}")
+    hints = get_type_hints(cls)
+    names = [f.name for f in dataclasses.fields(cls)]
+    flat_field = _FLATTENED.get(cls)
+    flat_cls = hints[flat_field] if flat_field else None
+    flat_names = [f.name for f in dataclasses.fields(flat_cls)] if flat_cls else []
+    own_names = [n for n in names if n != flat_field]
+    for key in table:
+        if key not in own_names and key not in flat_names:
+            known = own_names + flat_names
+            close = difflib.get_close_matches(str(key), known, n=1)
+            hint = f" (did you mean {close[0]}?)" if close else ""
+            raise ScenarioError(
+                _join(path, str(key)), f"unknown key{hint}; expected one of {', '.join(known)}"
+            )
+    kwargs: dict[str, Any] = {}
+    for name in own_names:
+        if name in table:
+            kwargs[name] = _read_value(hints[name], table[name], _join(path, name), cls, name)
+    if flat_cls is not None and flat_field is not None:
+        flat = {n: table[n] for n in flat_names if n in table}
+        kwargs[flat_field] = _build_checked(flat_cls, flat, path)
+    return cls(**kwargs)
+
+
+def _read_value(hint: Any, value: Any, path: str, owner: type, name: str) -> Any:
+    if dataclasses.is_dataclass(hint):
+        return _build_checked(hint, value, path)
+    return _read_scalar(hint, value, path, owner, name)
+
+
+def _build_checked(cls: type, table: Any, path: str) -> Any:
+    """Like :func:`_build`, turning the dataclass's own ValueError into a ScenarioError."""
+    try:
+        return _build(cls, table, path)
+    except ScenarioError:
+        raise
+    except ValueError as err:
+        # Model dataclasses start their messages with the offending field's name.
+        message = str(err)
+        first = message.split(" ", 1)[0]
+        known = {f.name for f in dataclasses.fields(cls)}
+        field_path = _join(path, first) if first in known else (path or "scenario")
+        raise ScenarioError(field_path, f"expected valid parameters: {message}") from None
+
+
+def _mpa(pressure_pa: float) -> str:
+    return f"{pressure_pa / 1e6:.4g} MPa"
+
+
+def _check_feasible(scenario: Scenario) -> None:
+    """Refuse combinations of valid fields that no face can work with."""
+    face = scenario.face
+    robots = scenario.robots
+    tsr = robots.tsr
+    drive = tsr.drive
+    ends = robots.end_supports
+    if ends.count % 2:
+        raise ScenarioError(
+            "robots.end_supports.count",
+            f"expected an even number (half at each face end), got {ends.count}",
+        )
+    ends_m = ends.count * ends.width_m
+    if face.section_width_m + ends_m > face.length_m:
+        raise ScenarioError(
+            "face.section_width_m",
+            f"expected one section plus the end supports ({ends.count} x {ends.width_m:g} m) "
+            f"to fit on face.length_m = {face.length_m:g} m, got {face.section_width_m:g} m",
+        )
+    if 2 * face.tsr_width_m > face.section_width_m:
+        raise ScenarioError(
+            "face.tsr_width_m",
+            f"expected two TSRs to fit in face.section_width_m = {face.section_width_m:g} m, "
+            f"got {face.tsr_width_m:g} m each",
+        )
+    if robots.conveyor.pan_length_m > face.length_m:
+        raise ScenarioError(
+            "robots.conveyor.pan_length_m",
+            f"expected a pan no longer than face.length_m = {face.length_m:g} m, "
+            f"got {robots.conveyor.pan_length_m:g} m",
+        )
+    for field_path, stroke_m in (
+        ("robots.tsr.stroke_m", tsr.stroke_m),
+        ("robots.conveyor.push_stroke_m", robots.conveyor.push_stroke_m),
+    ):
+        if stroke_m < face.web_depth_m:
+            raise ScenarioError(
+                field_path,
+                f"expected a stroke >= face.web_depth_m = {face.web_depth_m:g} m, "
+                f"got {stroke_m:g} m",
+            )
+    if 2 * drive.ramp_s > drive.duration_s:
+        raise ScenarioError(
+            "robots.tsr.drive.ramp_s",
+            f"expected a ramp <= duration_s / 2 = {drive.duration_s / 2:g} s, "
+            f"got {drive.ramp_s:g} s",
+        )
+    accel = derived.profile(scenario).accel
+    if accel > drive.a_max:
+        raise ScenarioError(
+            "robots.tsr.drive.a_max",
+            f"expected a_max >= the drive's ramp acceleration {accel:.4g} m/s², "
+            f"got {drive.a_max:g} m/s²",
+        )
+    _check_pressures(scenario)
+
+
+def _check_pressures(scenario: Scenario) -> None:
+    """Refuse roof/floor limits and setpoints that leave no safe pressure."""
+    drive = scenario.robots.tsr.drive
+    criterion = scenario.face.roof.criterion
+    p_min = derived.p_min_pa(scenario)
+    p_max = derived.p_max_pa(scenario)
+    if p_min < 0:
+        raise ScenarioError(
+            "face.roof.criterion",
+            f"expected a roof criterion giving p_min >= 0, but {criterion!r} gives "
+            f"{_mpa(p_min)} at face.length_m = {scenario.face.length_m:g} m",
+        )
+    if p_max < p_min:
+        raise ScenarioError(
+            "face.floor.ucs_pa",
+            f"expected p_max = C·ucs_pa >= p_min = {_mpa(p_min)} (roof criterion "
+            f"{criterion!r}), got p_max = {_mpa(p_max)}",
+        )
+    if drive.stable_pressure_pa > p_max:
+        raise ScenarioError(
+            "robots.tsr.drive.stable_pressure_pa",
+            f"expected a pressure <= p_max = {_mpa(p_max)}, got {_mpa(drive.stable_pressure_pa)}",
+        )
+    for support in (1, 2):
+        roof_pa = float(roof_pressure(scenario.robots.tsr.model, support, drive.stable_pressure_pa))
+        if roof_pa < p_min:
+            raise ScenarioError(
+                "robots.tsr.drive.stable_pressure_pa",
+                f"expected support {support} set at it to press the roof with >= p_min = "
+                f"{_mpa(p_min)}, got {_mpa(roof_pa)}",
+            )
+    windows = derived.windows(scenario)
+    for support, window in zip((1, 2), windows, strict=True):
+        if not window.feasible:
+            raise ScenarioError(
+                f"robots.tsr.drive.support_{support}_pressure_pa",
+                f"expected a non-empty pressure window for support {support}, but it is empty: "
+                f"low {_mpa(float(window.low))} >= upper {_mpa(float(window.upper))} "
+                f"(p_min {_mpa(p_min)}, p_max {_mpa(p_max)})",
+            )
+    setpoints = derived.setpoints_pa(scenario)
+    for support, window, setpoint in zip((1, 2), windows, setpoints, strict=True):
+        if not window.contains(setpoint):
+            raise ScenarioError(
+                f"robots.tsr.drive.support_{support}_pressure_pa",
+                f"expected a pressure in support {support}'s window "
+                f"({float(window.low) / 1e6:.4f}, {float(window.upper) / 1e6:.4f}] MPa, "
+                f"got {_mpa(setpoint)}",
+            )
+
+
+def _warn(scenario: Scenario) -> None:
+    low, high = FACE_LENGTH_RANGE_M
+    if not low <= scenario.face.length_m <= high:
+        warnings.warn(
+            f"face.length_m: {scenario.face.length_m:g} m is outside the {low:g}–{high:g} m "
+            "short-wall range facesim is built for",
+            ScenarioWarning,
+            stacklevel=3,
+        )
+    in_range, note = derived.roof_criterion_note(scenario)
+    if not in_range:
+        warnings.warn(f"face.roof.criterion: {note}", ScenarioWarning, stacklevel=3)
+
+
+def scenario_from_dict(table: Mapping[str, Any], name: str = "scenario") -> Scenario:
+    """Build and validate a Scenario from a TOML-shaped mapping.
+
+    A top-level ``name`` key overrides ``name``. Missing tables and keys take their
+    documented defaults.
+
+    Raises:
+        ScenarioError: a field is unknown, of the wrong type, out of range, or the
+            fields together are infeasible; the message names the dotted path.
+    """
+    if not isinstance(table, Mapping):
+        raise ScenarioError("scenario", f"expected a table, got {_show(table)}")
+    full = {"name": name, **table}
+    scenario = _build_checked(Scenario, full, "")
+    _check_feasible(scenario)
+    _warn(scenario)
+    return scenario
+
+
+def load_scenario(path: str | os.PathLike[str]) -> Scenario:
+    """Load and validate a scenario TOML file; its name is the file's stem unless set inside.
+
+    An empty file (no keys at all) is refused as a likely mistake: write at least
+    ``name = "..."`` to take every default.
+
+    Raises:
+        ScenarioError: the file cannot be read, is not TOML, or does not fit the schema.
+    """
+    file = Path(path)
+    try:
+        with file.open("rb") as handle:
+            raw = handle.read(MAX_FILE_BYTES + 1)
+    except OSError as err:
+        raise ScenarioError(str(file), f"expected a readable file: {err.strerror}") from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise ScenarioError(str(file), f"expected a scenario under {MAX_FILE_BYTES} bytes")
+    try:
+        text = raw.decode("utf-8")
+        table = tomllib.loads(text)
+    except UnicodeDecodeError as err:
+        raise ScenarioError(
+            str(file), f"expected UTF-8 TOML, got a bad byte at offset {err.start}"
+        ) from None
+    except tomllib.TOMLDecodeError as err:
+        raise ScenarioError(str(file), f"expected valid TOML: {err}") from None
+    if not table:
+        raise ScenarioError(str(file), "expected a scenario, got an empty file")
+    return scenario_from_dict(table, file.stem)
+
+
+def _to_table(obj: Any) -> dict[str, Any]:
+    """The TOML-shaped mapping of a schema dataclass (inverse of :func:`_build`)."""
+    table: dict[str, Any] = {}
+    flat_field = _FLATTENED.get(type(obj))
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        if f.name == flat_field:
+            table.update(_to_table(value))
+        elif dataclasses.is_dataclass(value):
+            table[f.name] = _to_table(value)
+        else:
+            table[f.name] = value
+    return table
+
+
+def with_overrides(scenario: Scenario, overrides: Mapping[str, Any]) -> Scenario:
+    """A copy of ``scenario`` with dotted-path overrides, validated exactly like a file.
+
+    Example: ``with_overrides(s, {"face.length_m": 20, "robots.tsr.m1": 17000})``.
+    A path must name an existing key; a table may be overridden by a mapping, which
+    is merged into it.
+
+    Raises:
+        ScenarioError: an unknown path, or a value the schema refuses.
+    """
+    table = _to_table(scenario)
+    for dotted, value in overrides.items():
+        if not isinstance(dotted, str) or not dotted:
+            raise ScenarioError(str(dotted), "expected a dotted path such as face.length_m")
+        *parents, leaf = dotted.split(".")
+        node: Any = table
+        for depth, key in enumerate(parents):
+            node = node.get(key) if isinstance(node, dict) else None
+            if not isinstance(node, dict):
+                raise ScenarioError(".".join(parents[: depth + 1]), "expected a table to override")
+        if leaf not in node:
+            raise ScenarioError(dotted, "unknown key")
+        if isinstance(node[leaf], dict) and isinstance(value, Mapping):
+            node[leaf] = {**node[leaf], **value}
+        else:
+            node[leaf] = value
+    return scenario_from_dict(table, scenario.name)
