@@ -1,0 +1,349 @@
+"""`facesim check SCENARIO`: a planner's pre-flight check of a scenario's derived quantities.
+
+Each row is a dict with ``id``, ``quantity``, ``value`` (SI), ``unit`` (SI), ``limit``
+(a number, a ``[low, high]`` pair or None), ``relation`` (``"<="``, ``">="``, ``"in"``
+or None), ``status`` (``"ok"`` or ``"warning"``) and ``note``. The table shows kN,
+MPa and m; ``--json`` prints the rows as they are.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import warnings
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from facesim import layout
+from facesim.errors import UserInputError
+from facesim.scenario import derived
+from facesim.scenario.loader import FACE_LENGTH_RANGE_M, load_scenario
+from facesim.scenario.schema import Scenario
+
+EXIT_OK = 0
+EXIT_WARNINGS = 1
+EXIT_USER_ERROR = 2
+MAX_PARTIAL_PUSHES = 64  # search bound for a partial-push count whose S-bend fits
+
+# SI unit -> (display unit, SI per display unit, decimals)
+_DISPLAY: dict[str, tuple[str, float, int]] = {
+    "Pa": ("MPa", 1e6, 4),
+    "N": ("kN", 1e3, 1),
+    "m": ("m", 1.0, 2),
+    "pans": ("pans", 1.0, 0),
+    "": ("", 1.0, 3),
+}
+
+
+def _row(
+    row_id: str,
+    quantity: str,
+    value: float | int | str,
+    unit: str,
+    *,
+    limit: float | list[float] | None = None,
+    relation: str | None = None,
+    ok: bool = True,
+    note: str = "",
+) -> dict[str, Any]:
+    return {
+        "id": row_id,
+        "quantity": quantity,
+        "value": value,
+        "unit": unit,
+        "limit": limit,
+        "relation": relation,
+        "status": "ok" if ok else "warning",
+        "note": note,
+    }
+
+
+def _fmt(value: float, unit: str) -> str:
+    shown, scale, decimals = _DISPLAY[unit]
+    text = f"{value / scale:.{decimals}f}"
+    return f"{text} {shown}" if shown else text
+
+
+def _pressure_rows(scenario: Scenario) -> list[dict[str, Any]]:
+    roof = scenario.face.roof
+    floor = scenario.face.floor
+    drive = scenario.robots.tsr.drive
+    p_min = derived.p_min_pa(scenario)
+    p_max = derived.p_max_pa(scenario)
+    in_range, criterion_note = derived.roof_criterion_note(scenario)
+    rows = [
+        _row(
+            "roof_criterion",
+            "roof criterion in force",
+            roof.criterion,
+            "",
+            ok=in_range,
+            note=criterion_note,
+        ),
+        _row(
+            "p_min",
+            "least roof support pressure",
+            p_min,
+            "Pa",
+            limit=p_max,
+            relation="<=",
+            ok=0 <= p_min <= p_max,
+            note=f"by roof criterion {roof.criterion!r}, <= p_max",
+        ),
+        _row(
+            "p_max",
+            "floor bearing limit",
+            p_max,
+            "Pa",
+            note=f"C·σb = {floor.c:g} × {floor.ucs_pa / 1e6:g} MPa",
+        ),
+    ]
+    setpoints = derived.setpoints_pa(scenario)
+    rule = drive.setpoint_rule
+    for support, window, setpoint in zip((1, 2), derived.windows(scenario), setpoints, strict=True):
+        other = 3 - support
+        name = f"P{support}2d"
+        low, upper = float(window.low), float(window.upper)
+        stationary = f"support {support} moving, support {other} set at " + _fmt(
+            drive.stable_pressure_pa, "Pa"
+        )
+        rows += [
+            _row(f"{name}_low", f"{name} window, low (open)", low, "Pa", note=stationary),
+            _row(
+                f"{name}_high",
+                f"{name} window, high (min of holding limit, p_max)",
+                upper,
+                "Pa",
+                ok=low < upper,
+                note=stationary,
+            ),
+            _row(
+                name,
+                f"support {support} drive setpoint",
+                setpoint,
+                "Pa",
+                limit=[low, upper],
+                relation="in",
+                ok=bool(window.contains(setpoint)),
+                note=f"setpoint rule {rule!r}",
+            ),
+        ]
+    rows.append(
+        _row(
+            "stable_pressure",
+            "P12s = P22s, the stationary support's pressure",
+            drive.stable_pressure_pa,
+            "Pa",
+            limit=p_max,
+            relation="<=",
+            ok=drive.stable_pressure_pa <= p_max,
+            note="<= p_max",
+        )
+    )
+    return rows
+
+
+def partial_pushes_to_fit(scenario: Scenario) -> int | None:
+    """Fewest equal partial pushes per web whose S-bend fits on the face; None beyond 64."""
+    conveyor = scenario.robots.conveyor
+    for pushes in range(1, MAX_PARTIAL_PUSHES + 1):
+        length_m = layout.sbend_min_length_m(
+            scenario.face.web_depth_m / pushes,
+            conveyor.pan_length_m,
+            conveyor.max_articulation_deg,
+        )
+        if length_m <= scenario.face.length_m:
+            return pushes
+    return None
+
+
+def _s_bend_rows(scenario: Scenario) -> list[dict[str, Any]]:
+    face = scenario.face
+    conveyor = scenario.robots.conveyor
+    args = (conveyor.pan_length_m, conveyor.max_articulation_deg)
+    pans = layout.sbend_min_pans(face.web_depth_m, *args)
+    length_m = pans * conveyor.pan_length_m
+    fits = length_m <= face.length_m
+    note = (
+        f"{pans} pans of {conveyor.pan_length_m:g} m at <= {conveyor.max_articulation_deg:g}° "
+        f"per joint offset the conveyor by one {face.web_depth_m:g} m web"
+    )
+    if fits:
+        note += f"; fits on the {face.length_m:g} m face"
+    else:
+        pushes = partial_pushes_to_fit(scenario)
+        note += f"; one full-web S-bend does not fit on the {face.length_m:g} m face"
+        if pushes is not None:
+            part_m = face.web_depth_m / pushes
+            part_len = layout.sbend_min_length_m(part_m, *args)
+            note += f"; {pushes} partial pushes of {part_m:.3g} m need {part_len:.2f} m each"
+    rows = [
+        _row(
+            "s_bend_length",
+            "S-bend length for one full web",
+            length_m,
+            "m",
+            limit=face.length_m,
+            relation="<=",
+            ok=fits,
+            note=note,
+        ),
+        _row("s_bend_pans", "pans in the full-web S-bend", pans, "pans"),
+    ]
+    partial = scenario.strategy.partial_pushes
+    if partial > 0:
+        part_len = layout.sbend_min_length_m(face.web_depth_m / partial, *args)
+        rows.append(
+            _row(
+                "s_bend_partial_length",
+                f"S-bend length for 1/{partial} of a web",
+                part_len,
+                "m",
+                limit=face.length_m,
+                relation="<=",
+                ok=part_len <= face.length_m,
+                note=f"strategy.partial_pushes = {partial}",
+            )
+        )
+    return rows
+
+
+def _force_rows(scenario: Scenario) -> list[dict[str, Any]]:
+    tsr = scenario.robots.tsr
+    forces = derived.drive_forces(scenario)
+    p12, p22 = derived.setpoints_pa(scenario)
+    holding = derived.group_holding_force_n(scenario)
+    platform = derived.platform_friction_n(scenario)
+    margin = holding / platform
+    pull_limit = derived.pull_limit_n(scenario)
+    conveyor_push = derived.conveyor_push_n(scenario)
+    push_limit = scenario.robots.conveyor.push_force_n
+    return [
+        _row(
+            "platform_friction_margin",
+            "group holding force / platform floor friction",
+            margin,
+            "",
+            limit=1.0,
+            relation=">=",
+            ok=margin >= 1.0,
+            note=f"group (2 TSRs at {_fmt(tsr.drive.stable_pressure_pa, 'Pa')}) holds "
+            f"{_fmt(holding, 'N')}; platform friction {_fmt(platform, 'N')}",
+        ),
+        _row(
+            "push_force",
+            "largest push, support 1 from rest",
+            forces.push_n,
+            "N",
+            limit=tsr.thrust_limit_n,
+            relation="<=",
+            ok=forces.push_n <= tsr.thrust_limit_n,
+            note=f"breakaway fs·(Q11 + Q12) = {_fmt(forces.push_breakaway_n, 'N')} at "
+            f"P12d = {_fmt(p12, 'Pa')}; limit robots.tsr.thrust_limit_n",
+        ),
+        _row(
+            "pull_force",
+            "largest pull, support 2 from rest",
+            forces.pull_n,
+            "N",
+            limit=pull_limit,
+            relation="<=",
+            ok=forces.pull_n <= pull_limit,
+            note=f"breakaway fs·(Q21 + Q22) = {_fmt(forces.pull_breakaway_n, 'N')} at "
+            f"P22d = {_fmt(p22, 'Pa')}; limit thrust / area ratio {tsr.area_ratio:g}",
+        ),
+        _row(
+            "conveyor_push_force",
+            "conveyor push per cylinder",
+            conveyor_push,
+            "N",
+            limit=push_limit,
+            relation="<=",
+            ok=conveyor_push <= push_limit,
+            note="floor friction of the pans across one TSR; limit robots.conveyor.push_force_n",
+        ),
+    ]
+
+
+def check_report(scenario: Scenario) -> list[dict[str, Any]]:
+    """The pre-flight rows of a validated scenario (see the module docstring)."""
+    low, high = FACE_LENGTH_RANGE_M
+    length_m = scenario.face.length_m
+    rows = [
+        _row(
+            "face_length",
+            "face length",
+            length_m,
+            "m",
+            limit=[low, high],
+            relation="in",
+            ok=low <= length_m <= high,
+            note=f"short-wall range {low:g}–{high:g} m",
+        ),
+    ]
+    return rows + _pressure_rows(scenario) + _s_bend_rows(scenario) + _force_rows(scenario)
+
+
+def _limit_text(row: dict[str, Any]) -> str:
+    limit, unit = row["limit"], row["unit"]
+    if limit is None or row["relation"] is None:
+        return ""
+    if row["relation"] == "in":
+        return f"in [{_fmt(limit[0], unit)}, {_fmt(limit[1], unit)}]"
+    return f"{row['relation']} {_fmt(limit, unit)}"
+
+
+def format_table(scenario_name: str, rows: list[dict[str, Any]]) -> str:
+    """The report as a plain-text table in display units (kN, MPa, m)."""
+    cells = [("id", "value", "limit", "status", "note")]
+    for row in rows:
+        value = row["value"]
+        shown = value if isinstance(value, str) else _fmt(value, row["unit"])
+        status = "ok" if row["status"] == "ok" else "WARNING"
+        cells.append((row["id"], shown, _limit_text(row), status, row["note"]))
+    widths = [max(len(c[i]) for c in cells) for i in range(4)]
+    lines = [f"facesim check: {scenario_name}"]
+    for c in cells:
+        lines.append(("  ".join(c[i].ljust(widths[i]) for i in range(4)) + "  " + c[4]).rstrip())
+    warnings_n = sum(r["status"] != "ok" for r in rows)
+    lines.append(f"{warnings_n} warning(s)")
+    return "\n".join(lines)
+
+
+def _parse(argv: Sequence[str]) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(prog="facesim check", exit_on_error=False)
+    parser.add_argument("scenario", type=Path)
+    parser.add_argument("--json", action="store_true")
+    try:
+        args, extra = parser.parse_known_args(list(argv))
+    except argparse.ArgumentError as err:
+        raise UserInputError("facesim check", str(err)) from None
+    if extra:
+        raise UserInputError("facesim check", f"unrecognised arguments: {' '.join(extra)}")
+    return args
+
+
+def run_check(args: argparse.Namespace | Sequence[str]) -> int:
+    """Run `facesim check`: print the report; return 0 (all ok), 1 (warnings) or 2 (bad input).
+
+    ``args`` is the CLI's namespace (``scenario``: a path, ``json``: bool) or an argv list
+    such as ``["scenarios/face_15m.toml", "--json"]``. A bad scenario prints one line,
+    ``facesim: error: <dotted.path>: <expected>``, on stderr.
+    """
+    try:
+        namespace = args if isinstance(args, argparse.Namespace) else _parse(args)
+        with warnings.catch_warnings():
+            # The report carries each warning as a row; do not print them twice.
+            warnings.simplefilter("ignore")
+            scenario = load_scenario(namespace.scenario)
+        rows = check_report(scenario)
+    except UserInputError as err:
+        print(f"facesim: error: {err}", file=sys.stderr)
+        return EXIT_USER_ERROR
+    if namespace.json:
+        print(json.dumps({"scenario": scenario.name, "rows": rows}, indent=1))
+    else:
+        print(format_table(scenario.name, rows))
+    return EXIT_OK if all(r["status"] == "ok" for r in rows) else EXIT_WARNINGS
