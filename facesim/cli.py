@@ -37,6 +37,107 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     return 0 if all_ok(rows) else 1
 
 
+def _cmd_check(args: argparse.Namespace) -> int:
+    from facesim.scenario.check import run_check
+
+    return run_check(args)
+
+
+def _scenario_path(text: str) -> Path:
+    path = Path(text)
+    if not path.is_file():
+        shipped = default_scenario(text)
+        if shipped.is_file():
+            return shipped
+        raise UserInputError("SCENARIO", f"a scenario file or shipped name, got {text!r}")
+    return path
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from facesim.api import configure, simulate
+    from facesim.kpi.table import format_kpis
+    from facesim.scenario import load_scenario
+
+    scenario = configure(load_scenario(args.scenario), args.hours, args.seed, args.fidelity)
+    if args.strategy is not None:
+        scenario = scenario.with_overrides({"strategy.name": args.strategy})
+    with _Progress(scenario.run.hours) as progress:
+        result = simulate(scenario, progress=progress, record_series=args.rrd is not None)
+    print(format_kpis(result.kpis))
+    if args.json is not None:
+        from facesim.io import atomic_write_json
+
+        atomic_write_json(args.json, result.kpis)
+        print(f"KPIs written to {args.json}")
+    if args.rrd is not None:
+        from facesim.viz import write_recording
+
+        write_recording(result, args.rrd, spawn=args.spawn)
+        print(f"Rerun recording written to {args.rrd} (open it with: facesim view {args.rrd})")
+    return 0
+
+
+def _cmd_view(args: argparse.Namespace) -> int:
+    from facesim.viz import view_recording
+
+    if not args.path.is_file():
+        raise UserInputError("PATH", f"an existing .rrd file, got {str(args.path)!r}")
+    return view_recording(args.path)
+
+
+class _Progress:
+    """A tqdm bar over simulated hours, shown on long runs when stderr is a terminal."""
+
+    def __init__(self, hours: float) -> None:
+        self.hours = hours
+        self.bar = None
+
+    def __enter__(self):  # noqa: ANN204
+        if self.hours < 2 or not sys.stderr.isatty():
+            return None
+        from tqdm import tqdm
+
+        self.bar = tqdm(total=round(self.hours * 3600), unit="sim s", file=sys.stderr)
+
+        def update(t_s: float) -> None:
+            self.bar.n = min(round(t_s), self.bar.total)
+            self.bar.refresh()
+
+        return update
+
+    def __exit__(self, *exc: object) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _positive_float():  # noqa: ANN202
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+        if not (value > 0 and value < float("inf")):
+            raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {text!r}")
+        return value
+
+    return parse
+
+
+def _whole():  # noqa: ANN202
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"expected a whole number >= 0, got {text!r}"
+            ) from None
+        if value < 0:
+            raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}")
+        return value
+
+    return parse
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every subcommand."""
     parser = _Parser(prog="facesim", description=__doc__)
@@ -53,6 +154,26 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--physics", action="store_true", help="add the pymunk physics values")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.set_defaults(func=_cmd_validate)
+
+    p = sub.add_parser("check", help="a planner's pre-flight check of a scenario")
+    p.add_argument("scenario", type=_scenario_path, help="a scenario file")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.set_defaults(func=_cmd_check)
+
+    p = sub.add_parser("run", help="run a shift and print its KPIs")
+    p.add_argument("scenario", type=_scenario_path, help="a scenario file or shipped name")
+    p.add_argument("--hours", type=_positive_float(), default=None)
+    p.add_argument("--seed", type=_whole(), default=None)
+    p.add_argument("--fidelity", choices=("physics", "fast"), default=None)
+    p.add_argument("--strategy", choices=("paper", "pipelined", "bidirectional"), default=None)
+    p.add_argument("--json", type=Path, default=None, help="write the KPIs as JSON here")
+    p.add_argument("--rrd", type=Path, default=None, help="write a Rerun recording here")
+    p.add_argument("--spawn", action="store_true", help="open the Rerun viewer too")
+    p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("view", help="open a Rerun recording")
+    p.add_argument("path", type=Path)
+    p.set_defaults(func=_cmd_view)
     return parser
 
 

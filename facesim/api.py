@@ -1,0 +1,81 @@
+"""The Python API for scenario scripts and notebooks; the CLI is a thin layer over it."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from typing import Any
+
+from facesim.errors import UserInputError
+from facesim.kpi import compute_kpis
+from facesim.scenario.schema import Scenario
+from facesim.sim import Event, Policy, Simulation, TaskRecord, run_simulation, scheduler_policy
+
+FIDELITIES = ("physics", "fast")
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """What a run produced: the KPIs and the step records they were computed from."""
+
+    scenario: Scenario
+    kpis: dict[str, Any]
+    records: list[TaskRecord]
+    events: list[Event]
+    exposure_series: list[tuple[float, float]]
+    simulation: Simulation
+
+
+def make_simulation(scenario: Scenario, record_series: bool = False) -> Simulation:
+    """A Simulation with the executor of the scenario's fidelity."""
+    if scenario.run.fidelity == "physics":
+        from facesim.layout import FaceLayout
+        from facesim.physics.executor import PhysicsExecutor
+
+        executor = PhysicsExecutor(
+            scenario, FaceLayout.from_scenario(scenario), record_series=record_series
+        )
+        return Simulation(scenario, executor)
+    return Simulation(scenario)
+
+
+def configure(
+    scenario: Scenario,
+    hours: float | None = None,
+    seed: int | None = None,
+    fidelity: str | None = None,
+) -> Scenario:
+    """The scenario with its run table overridden, validated like the file."""
+    run = scenario.run
+    if hours is not None and not (0 < hours <= 10_000):
+        raise UserInputError("hours", f"a number of hours in (0, 10000], got {hours!r}")
+    if seed is not None and (not isinstance(seed, int) or seed < 0):
+        raise UserInputError("seed", f"a whole number >= 0, got {seed!r}")
+    if fidelity is not None and fidelity not in FIDELITIES:
+        raise UserInputError("fidelity", f"one of {', '.join(FIDELITIES)}, got {fidelity!r}")
+    run = replace(
+        run,
+        hours=run.hours if hours is None else float(hours),
+        seed=run.seed if seed is None else seed,
+        fidelity=run.fidelity if fidelity is None else fidelity,
+    )
+    return replace(scenario, run=run)
+
+
+def simulate(
+    scenario: Scenario,
+    hours: float | None = None,
+    seed: int | None = None,
+    fidelity: str | None = None,
+    policy: Policy = scheduler_policy,
+    progress: Callable[[float], None] | None = None,
+    record_series: bool = False,
+) -> RunResult:
+    """Run ``scenario`` and return its KPIs and step records."""
+    scenario = configure(scenario, hours, seed, fidelity)
+    sim = make_simulation(scenario, record_series=record_series)
+    wall0 = time.perf_counter()
+    run_simulation(sim, scenario.run.hours, policy, progress)
+    kpis = compute_kpis(sim, wall_s=time.perf_counter() - wall0)
+    return RunResult(scenario, kpis, sim.records, sim.events, sim.exposure.series, sim)

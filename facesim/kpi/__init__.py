@@ -1,0 +1,105 @@
+"""Throughput KPIs of a run, computed from its step records only."""
+
+from __future__ import annotations
+
+import math
+from collections import Counter, defaultdict
+from typing import Any
+
+import networkx as nx
+import numpy as np
+
+from facesim.plan.tasks import TaskKind
+from facesim.sim import Simulation, TaskRecord, face_advance_m
+
+SHIFT_H = 8.0
+DAY_H = 24.0
+
+
+def critical_path(records: list[TaskRecord], cycle: int) -> list[str]:
+    """Longest chain of one cycle's executed tasks, linked where a task started as (or
+    after) the one it waited for ended, weighted by duration: the cycle's bottleneck."""
+    mine = [r for r in records if r.task.cycle == cycle]
+    if not mine:
+        return []
+    g = nx.DiGraph()
+    ends = sorted(mine, key=lambda r: r.end_s)
+    end_times = np.array([e.end_s for e in ends])
+    for r in mine:
+        # The task it started on: the latest one to end by its start (edge weight: its
+        # own duration, so the path's weight is the chain's busy time).
+        k = int(np.searchsorted(end_times, r.start_s + 1e-9, side="right"))
+        g.add_node(r.task.id)
+        if k > 0 and ends[k - 1] is not r:
+            g.add_edge(ends[k - 1].task.id, r.task.id, weight=r.end_s - r.start_s)
+    return nx.dag_longest_path(g, weight="weight", default_weight=0.0)
+
+
+def compute_kpis(sim: Simulation, wall_s: float | None = None) -> dict[str, Any]:
+    """The KPI dictionary of ``facesim run --json`` (SI units, JSON-ready)."""
+    sc = sim.scenario
+    t = sim.t
+    hours = t / 3600.0
+    advance = face_advance_m(sim)
+    per_h = advance / hours if hours > 0 else 0.0
+    ends = np.asarray(sim.cycle_end_s)
+    cycle_times = np.diff(np.concatenate([[0.0], ends])) if ends.size else np.zeros(0)
+    records = sim.records
+    waiting: dict[str, float] = dict.fromkeys(sim.robots, 0.0)
+    waited_on: dict[str, Counter[str]] = defaultdict(Counter)
+    force_max, force_limit, ratio_max = 0.0, math.inf, 0.0
+    margin_min = math.inf
+    for r in records:
+        wait = r.start_s - r.ready_s
+        for robot in r.robots:
+            waiting[robot] += wait
+            if r.waited_on:
+                waited_on[robot][r.waited_on] += 1
+        o = r.outcome
+        if o.force_peak_n > 0 and o.force_peak_n / o.force_limit_n > ratio_max:
+            ratio_max = o.force_peak_n / o.force_limit_n
+            force_max, force_limit = o.force_peak_n, o.force_limit_n
+        margin_min = min(margin_min, o.friction_margin)
+    last_full = len(sim.cycle_end_s) - 1
+    exposure = sim.exposure
+    return {
+        "scenario": sc.name,
+        "strategy": sc.strategy.name,
+        "seed": int(sc.run.seed),
+        "fidelity": sc.run.fidelity,
+        "sim_time_s": t,
+        "face_length_m": sc.face.length_m,
+        "advance_m": advance,
+        "advance_m_per_h": per_h,
+        "advance_m_per_shift": per_h * SHIFT_H,
+        "advance_m_per_day": per_h * DAY_H,
+        "cycles": int(ends.size),
+        "cycle_time_s_mean": float(cycle_times.mean()) if cycle_times.size else None,
+        "cycle_time_s_std": float(cycle_times.std()) if cycle_times.size else None,
+        "coal_t_per_shift": per_h
+        * SHIFT_H
+        * sc.face.length_m
+        * sc.face.seam_height_m
+        * sc.face.coal_density_kg_m3
+        / 1000.0,
+        "utilisation": {r: sim.busy_s[r] / t if t > 0 else 0.0 for r in sim.robots},
+        "waiting_s": waiting,
+        "bottleneck": {
+            "critical_path": critical_path(records, last_full) if last_full >= 0 else [],
+            "waited_on": {r: dict(c) for r, c in sorted(waited_on.items())},
+            "busiest_robot": max(sim.robots, key=lambda r: sim.busy_s[r]),
+        },
+        "roof_exposure_max_m2": exposure.max_area_m2,
+        "roof_exposure_max_s": exposure.max_duration_s,
+        "roof_exposure_total_m2s": exposure.total_m2s,
+        "cylinder_force_max_n": force_max,
+        "cylinder_force_limit_n": force_limit if math.isfinite(force_limit) else None,
+        "friction_margin_min": margin_min if math.isfinite(margin_min) else None,
+        "gate_refusals": {
+            "total": sum(sim.refusals.values()),
+            **dict(sorted(sim.refusals.items())),
+        },
+        "faults": sum(1 for e in sim.events if e.text.startswith("breakdown")),
+        "tasks_done": {k.value: sum(1 for r in records if r.task.kind is k) for k in TaskKind},
+        **({"wall_s": wall_s} if wall_s is not None else {}),
+    }

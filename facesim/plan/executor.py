@@ -1,0 +1,151 @@
+"""How long a task takes and what forces it needs: the `fast` closed form.
+
+The `physics` fidelity (facesim.physics.executor) returns the same Outcome from
+pymunk; both read the scenario the same way, so the KPIs agree.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Protocol
+
+from facesim.layout import FaceLayout
+from facesim.model import breakaway_force, drive_force
+from facesim.plan.tasks import Task, TaskKind
+from facesim.scenario import derived
+from facesim.scenario.schema import Scenario
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What executing a task did (SI units).
+
+    ``force_peak_n`` is the largest cylinder force of the task against ``force_limit_n``;
+    ``friction_margin`` is the stationary parts' static friction over the force they
+    resist, minus one (< 0 means they slide). ``stalled``/``slipped`` come from physics.
+    """
+
+    duration_s: float
+    force_peak_n: float = 0.0
+    force_limit_n: float = math.inf
+    friction_margin: float = math.inf
+    stalled: bool = False
+    slipped: bool = False
+
+
+class Executor(Protocol):
+    """Runs one task on the face and reports its outcome."""
+
+    def execute(self, task: Task, state: FaceState) -> Outcome:
+        """Execute ``task`` from ``state``."""
+        ...
+
+
+@dataclass
+class FaceState:
+    """The part of the face's state that executors and gates read.
+
+    Offsets are absolute advances in m along x since the start of the run.
+    """
+
+    cut_depth_m: list[float]
+    conveyor_offset_m: list[float]
+    support_x_m: list[list[float]]  # [tsr][support - 1]
+    setting_pressure_pa: list[list[float]]  # [tsr][support - 1], base pressures
+    cutter_y_m: float
+    cutter_section: int  # the section being cut, -1 when none
+    first_cut_of_pass: bool
+
+
+class FastExecutor:
+    """Durations and forces in closed form from facesim.model and the drive profiles."""
+
+    def __init__(self, scenario: Scenario, layout: FaceLayout) -> None:
+        self.scenario = scenario
+        self.layout = layout
+        robots = scenario.robots
+        self.tsr = robots.tsr
+        self.profile = derived.profile(scenario)
+        self.pull_limit_n = derived.pull_limit_n(scenario)
+        self.stable_pa = robots.tsr.drive.stable_pressure_pa
+
+    def cut_duration_s(self, task: Task, state: FaceState) -> float:
+        """Sump (first section of a pass) plus the section, and its end zone at a face end."""
+        cutter = self.scenario.robots.cutter
+        width = self.layout.section_width_m
+        if task.section in (0, self.layout.n_sections - 1):
+            width += self.layout.end_zone_m
+        sump = cutter.sump_time_s if state.first_cut_of_pass else 0.0
+        return sump + 60.0 * width / cutter.cutting_speed_m_per_min
+
+    def flit_duration_s(self) -> float:
+        """The unloaded run back over the whole face."""
+        return 60.0 * self.layout.face_length_m / self.scenario.robots.cutter.flit_speed_m_per_min
+
+    def advance_outcome(self, task: Task, state: FaceState) -> Outcome:
+        """Drive under pressure of one TSR part, at the breakaway (worst) instant."""
+        drive = self.tsr.drive
+        moving = task.support
+        pressures = state.setting_pressure_pa[self._tsr_index(task)]
+        peak = float(
+            drive_force(self.tsr.model, moving, pressures[moving - 1], 0.0, self.profile.accel)
+        )
+        holding = float(breakaway_force(self.tsr.model, 3 - moving, pressures[2 - moving]))
+        limit = self.tsr.thrust_limit_n if moving == 1 else self.pull_limit_n
+        extra = drive.transition_s if moving == 1 else drive.reset_time_s
+        return Outcome(drive.duration_s + extra, peak, limit, holding / peak - 1.0)
+
+    def push_outcome(self, task: Task, state: FaceState) -> Outcome:
+        """Conveyor push by one cylinder per TSR, reacting on the set support 1."""
+        conv = self.scenario.robots.conveyor
+        force = derived.conveyor_push_n(self.scenario)
+        holding = float(breakaway_force(self.tsr.model, 1, self.stable_pa))
+        return Outcome(
+            self.push_stroke_m(task) / conv.push_speed_m_per_s,
+            force,
+            conv.push_force_n,
+            holding / force - 1.0,
+        )
+
+    def push_stroke_m(self, task: Task) -> float:
+        """Stroke of one push pass: the web, or web / partial_pushes."""
+        return self.scenario.face.web_depth_m / max(1, self.scenario.strategy.partial_pushes)
+
+    def pull_outcome(self) -> Outcome:
+        """Platform pull by the group's cylinders against the group's static friction."""
+        force = derived.platform_friction_n(self.scenario) + (
+            self.scenario.robots.platform.mass_kg * self.profile.accel
+        )
+        holding = derived.group_holding_force_n(self.scenario)
+        return Outcome(
+            self.scenario.robots.platform.pull_duration_s,
+            force,
+            2 * self.pull_limit_n,
+            holding / force - 1.0,
+        )
+
+    def bolt_duration_s(self) -> float:
+        """One row of bolts, shared between the rigs."""
+        p = self.scenario.robots.platform
+        return math.ceil(p.bolts_per_row / p.rigs) * p.time_per_bolt_s
+
+    def _tsr_index(self, task: Task) -> int:
+        return self.layout.tsrs_of_section(task.section)[task.tsr]
+
+    def execute(self, task: Task, state: FaceState) -> Outcome:
+        """Closed-form outcome of ``task``."""
+        kind = task.kind
+        if kind is TaskKind.CUT:
+            return Outcome(self.cut_duration_s(task, state))
+        if kind is TaskKind.FLIT:
+            return Outcome(self.flit_duration_s())
+        if kind is TaskKind.ADVANCE:
+            return self.advance_outcome(task, state)
+        if kind is TaskKind.PUSH:
+            return self.push_outcome(task, state)
+        if kind is TaskKind.PULL:
+            return self.pull_outcome()
+        if kind is TaskKind.BOLT:
+            return Outcome(self.bolt_duration_s())
+        return Outcome(self.scenario.robots.end_supports.move_time_s)

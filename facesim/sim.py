@@ -1,0 +1,470 @@
+"""The simulation: the clock, event skipping, gates, applying tasks, and step records.
+
+A Simulation holds the face's state and a growing task graph (one cycle per web).
+A policy (the built-in scheduler, or PettingZoo agents) starts ready tasks; the clock
+then jumps to the next task completion. Nothing is stepped while nothing moves.
+"""
+
+from __future__ import annotations
+
+import heapq
+import itertools
+from collections import Counter
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+
+import networkx as nx
+import numpy as np
+
+from facesim.layout import FaceLayout, sbend_min_length_m
+from facesim.model import pressure_window
+from facesim.plan.executor import Executor, FaceState, FastExecutor, Outcome
+from facesim.plan.tasks import Task, TaskKind, cut_order, cycle_graph, robot_ids
+from facesim.scenario import derived
+from facesim.scenario.schema import Scenario
+
+#: Safety factor below which a stationary part's friction margin refuses a move.
+MIN_FRICTION_MARGIN = 0.0
+
+
+@dataclass(frozen=True)
+class TaskRecord:
+    """One executed task: who did what, when, with which forces (a step record)."""
+
+    task: Task
+    robots: tuple[str, ...]
+    ready_s: float  # all predecessors done
+    start_s: float
+    end_s: float
+    waited_on: str  # what held the start after ready: a gate, a busy robot, or ""
+    outcome: Outcome
+    fault_s: float  # repair time added by a random delay
+
+
+@dataclass(frozen=True)
+class Event:
+    """A log line: gate refusals, faults, cycle ends."""
+
+    t_s: float
+    level: str  # "info", "warning", "error"
+    robot: str
+    text: str
+
+
+@dataclass
+class ExposureTrack:
+    """Unsupported cut roof: strips of one TSR width and one web, cut but not yet under
+    an advanced support 1."""
+
+    strip_area_m2: float
+    open_since: dict[tuple[int, int], float] = field(default_factory=dict)  # (cycle, tsr)
+    area_m2: float = 0.0
+    max_area_m2: float = 0.0
+    max_duration_s: float = 0.0
+    total_m2s: float = 0.0
+    last_t: float = 0.0
+    series: list[tuple[float, float]] = field(default_factory=list)
+
+    def _integrate(self, t: float) -> None:
+        self.total_m2s += self.area_m2 * (t - self.last_t)
+        self.last_t = t
+
+    def open(self, key: tuple[int, int], t: float) -> None:
+        """A strip is cut."""
+        self._integrate(t)
+        self.open_since[key] = t
+        self.area_m2 += self.strip_area_m2
+        self.max_area_m2 = max(self.max_area_m2, self.area_m2)
+        self.series.append((t, self.area_m2))
+
+    def close(self, key: tuple[int, int], t: float) -> None:
+        """A strip comes under support 1."""
+        self._integrate(t)
+        self.max_duration_s = max(self.max_duration_s, t - self.open_since.pop(key))
+        self.area_m2 -= self.strip_area_m2
+        self.series.append((t, self.area_m2))
+
+    def finish(self, t: float) -> None:
+        """Close the books at the end of the run (open strips count as they stand)."""
+        self._integrate(t)
+        for since in self.open_since.values():
+            self.max_duration_s = max(self.max_duration_s, t - since)
+
+
+class Simulation:
+    """The face, its task graph and its clock."""
+
+    def __init__(
+        self, scenario: Scenario, executor: Executor | None = None, seed: int | None = None
+    ) -> None:
+        self.scenario = scenario
+        self.layout = FaceLayout.from_scenario(scenario)
+        self.predictor = FastExecutor(scenario, self.layout)  # the model, for the gates
+        self.executor = executor or self.predictor
+        self.rng = np.random.default_rng(scenario.run.seed if seed is None else seed)
+        self.t = 0.0
+        lay = self.layout
+        n_tsr = lay.n_tsrs
+        p12, p22 = derived.setpoints_pa(scenario)
+        self.setpoints_pa = (p12, p22)
+        self.stable_pa = scenario.robots.tsr.drive.stable_pressure_pa
+        self.p_min_pa = derived.p_min_pa(scenario)
+        self.p_max_pa = derived.p_max_pa(scenario)
+        self.state = FaceState(
+            cut_depth_m=[0.0] * lay.n_sections,
+            conveyor_offset_m=[0.0] * lay.n_sections,
+            support_x_m=[[0.0, 0.0] for _ in range(n_tsr)],
+            setting_pressure_pa=[[self.stable_pa, self.stable_pa] for _ in range(n_tsr)],
+            cutter_y_m=0.0,
+            cutter_section=-1,
+            first_cut_of_pass=True,
+        )
+        self.robots = robot_ids(lay)
+        self.busy_until = dict.fromkeys(self.robots, 0.0)
+        self.busy_s = dict.fromkeys(self.robots, 0.0)
+        self.running: dict[Task, tuple[float, float, Outcome, float]] = {}
+        self.graph = nx.DiGraph()
+        self.done: set[Task] = set()
+        self.ready_since: dict[Task, float] = {}
+        self.blocked: dict[Task, str] = {}
+        self.records: list[TaskRecord] = []
+        self.events: list[Event] = []
+        self.refusals: Counter[str] = Counter()
+        self.cycle_end_s: list[float] = []
+        self.released_cycles = 0
+        self._remaining: Counter[int] = Counter()
+        self._heap: list[tuple[float, int, Task]] = []
+        self._waited: dict[Task, str] = {}
+        self._counter = itertools.count()
+        self.exposure = ExposureTrack(lay.tsr_width_m * scenario.face.web_depth_m)
+        self._web = scenario.face.web_depth_m
+        self._sbend_cache: dict[float, float] = {}
+        self._release_cycle()
+
+    # -- task graph ---------------------------------------------------------------
+    def _release_cycle(self) -> None:
+        """Add the next cycle's tasks, chained to the previous cycle section by section."""
+        k = self.released_cycles
+        g = cycle_graph(self.layout, self.scenario, k)
+        self.graph.update(g)
+        self._remaining[k] = g.number_of_nodes()
+        if k > 0:
+            prev_order = cut_order(self.layout, self.scenario, k - 1)
+            last_prev = (
+                Task(k - 1, TaskKind.CUT, prev_order[-1])
+                if self.scenario.strategy.name == "bidirectional"
+                else Task(k - 1, TaskKind.FLIT)
+            )
+            self.graph.add_edge(
+                last_prev, Task(k, TaskKind.CUT, cut_order(self.layout, self.scenario, k)[0])
+            )
+            passes = max(1, self.scenario.strategy.partial_pushes)
+            for s in range(self.layout.n_sections):
+                self.graph.add_edge(
+                    Task(k - 1, TaskKind.PUSH, s, passno=passes - 1), Task(k, TaskKind.CUT, s)
+                )
+                self.graph.add_edge(Task(k - 1, TaskKind.BOLT, s), Task(k, TaskKind.PULL, s))
+                self.graph.add_edge(
+                    Task(k - 1, TaskKind.PULL, s), Task(k, TaskKind.PUSH, s, passno=0)
+                )
+            for side in ("left", "right"):
+                self.graph.add_edge(
+                    Task(k - 1, TaskKind.END_SUPPORT, side=side),
+                    Task(k, TaskKind.END_SUPPORT, side=side),
+                )
+        self.released_cycles += 1
+        for task in g.nodes:
+            self._maybe_ready(task)
+
+    def _maybe_ready(self, task: Task) -> None:
+        if task in self.done or task in self.running or task in self.ready_since:
+            return
+        if all(p in self.done for p in self.graph.predecessors(task)):
+            self.ready_since[task] = self.t
+
+    def ready_tasks(self) -> list[Task]:
+        """Tasks whose predecessors are done and that have not started, in priority order."""
+        return sorted(self.ready_since, key=lambda tk: (tk.cycle, self.graph.nodes[tk]["rank"], tk))
+
+    # -- gates --------------------------------------------------------------------
+    def gate(self, task: Task) -> str | None:
+        """Why ``task`` may not start now, or None when every gate is met."""
+        busy = [r for r in task.robots if self.busy_until[r] > self.t + 1e-9]
+        if busy:
+            return f"busy:{busy[0]}"
+        kind = task.kind
+        if kind is TaskKind.CUT:
+            return self._gate_cut(task)
+        if kind is TaskKind.PUSH:
+            return self._gate_sbend(task)
+        if kind is TaskKind.ADVANCE:
+            return self._gate_advance(task)
+        if kind is TaskKind.PULL and self.predictor.pull_outcome().friction_margin < (
+            MIN_FRICTION_MARGIN
+        ):
+            return "platform_pull_exceeds_group_friction"
+        return None
+
+    def _gate_cut(self, task: Task) -> str | None:
+        limit = self.scenario.strategy.max_unsupported_length_m
+        strips = len(self.exposure.open_since) + 2
+        if strips * self.layout.tsr_width_m > limit + 1e-9:
+            return "roof_unsupported"
+        return None
+
+    def _sbend_length_m(self, step_m: float) -> float:
+        length = self._sbend_cache.get(step_m)
+        if length is None:
+            conv = self.scenario.robots.conveyor
+            length = sbend_min_length_m(step_m, conv.pan_length_m, conv.max_articulation_deg)
+            self._sbend_cache[step_m] = length
+        return length
+
+    def _gate_sbend(self, task: Task) -> str | None:
+        """The conveyor may advance a section only into cut ground, and the S-bend to each
+        lower neighbour must fit on cut ground, or run out at a face end that is cut."""
+        st = self.state
+        s = task.section
+        new = st.conveyor_offset_m[s] + self.executor_push_stroke()
+        if new > st.cut_depth_m[s] + 1e-9:
+            return "uncut_ground"
+        n = self.layout.n_sections
+        for direction in (1, -1):
+            j = s + direction
+            if not 0 <= j < n or st.conveyor_offset_m[j] >= new - 1e-9:
+                continue
+            need = self._sbend_length_m(round(new - st.conveyor_offset_m[j], 9))
+            room = 0.0
+            while 0 <= j < n and st.cut_depth_m[j] >= new - 1e-9:
+                room += self.layout.section_width_m
+                j += direction
+            if not 0 <= j < n:
+                continue  # the bend runs out over cut ground at the face end
+            if room + 1e-9 < need:
+                return "sbend_articulation"
+        return None
+
+    def executor_push_stroke(self) -> float:
+        """Stroke of one conveyor push pass in m."""
+        return self._web / max(1, self.scenario.strategy.partial_pushes)
+
+    def _gate_advance(self, task: Task) -> str | None:
+        if self.state.cutter_section == task.section:
+            return "section_being_cut"
+        tsr = self.layout.tsrs_of_section(task.section)[task.tsr]
+        moving = task.support
+        pressures = self.state.setting_pressure_pa[tsr]
+        window = pressure_window(
+            self.scenario.robots.tsr.model,
+            moving,
+            pressures[2 - moving],
+            self.p_min_pa,
+            self.p_max_pa,
+            self.scenario.robots.tsr.drive.a_max,
+        )
+        if not window.contains(self.setpoints_pa[moving - 1]):
+            return "pressure_window"
+        predicted = self.predictor.advance_outcome(task, self._state_if_started(task))
+        if predicted.friction_margin < MIN_FRICTION_MARGIN:
+            return "stationary_friction_margin"
+        if predicted.force_peak_n > predicted.force_limit_n:
+            return "cylinder_limit"
+        if moving == 1 and self.state.conveyor_offset_m[task.section] < (
+            self.state.support_x_m[tsr][0] + self._web - 1e-9
+        ):
+            return "conveyor_not_pushed"
+        return None
+
+    # -- running tasks ------------------------------------------------------------
+    def start(self, task: Task) -> None:
+        """Start ``task`` now. Raises ValueError if it is not ready or a gate is unmet."""
+        if task not in self.ready_since:
+            raise ValueError(f"task {task.id} is not ready")
+        reason = self.gate(task)
+        if reason is not None:
+            raise ValueError(f"task {task.id} refused: {reason}")
+        self._on_start(task)
+        outcome = self.executor.execute(task, self.state)
+        fault_s = self._draw_fault(task, outcome.duration_s)
+        end = self.t + outcome.duration_s + fault_s
+        ready = self.ready_since.pop(task)
+        waited = self.blocked.pop(task, "")
+        self.running[task] = (ready, self.t, outcome, fault_s)
+        for r in task.robots:
+            self.busy_until[r] = end
+            self.busy_s[r] += end - self.t
+        heapq.heappush(self._heap, (end, next(self._counter), task))
+        self._waited[task] = waited
+
+    def _draw_fault(self, task: Task, duration_s: float) -> float:
+        delays = self.scenario.delays
+        if not delays.enabled:
+            return 0.0
+        params = getattr(delays, task.robot_kind)
+        ttf = self.rng.exponential(params.mtbf_h * 3600.0)
+        if ttf >= duration_s:
+            return 0.0
+        repair = float(self.rng.exponential(params.mttr_h * 3600.0))
+        self.events.append(
+            Event(
+                self.t + ttf,
+                "warning",
+                task.robots[0],
+                f"breakdown during {task.id}, repair {repair:.0f} s",
+            )
+        )
+        return repair
+
+    def _on_start(self, task: Task) -> None:
+        if task.kind is TaskKind.CUT:
+            self.state.cutter_section = task.section
+        elif task.kind is TaskKind.ADVANCE:
+            tsr = self.layout.tsrs_of_section(task.section)[task.tsr]
+            self.state.setting_pressure_pa[tsr][task.support - 1] = self.setpoints_pa[
+                task.support - 1
+            ]
+
+    def _on_end(self, task: Task, outcome: Outcome) -> None:
+        st = self.state
+        kind = task.kind
+        if kind is TaskKind.CUT:
+            st.cut_depth_m[task.section] += self._web
+            st.cutter_section = -1
+            st.first_cut_of_pass = False
+            st.cutter_y_m = float(self.layout.section_y_end_m[task.section])
+            for t in self.layout.tsrs_of_section(task.section):
+                self.exposure.open((task.cycle, int(t)), self.t)
+            order = cut_order(self.layout, self.scenario, task.cycle)
+            if task.section == order[-1]:
+                st.first_cut_of_pass = True
+                self._release_cycle()
+        elif kind is TaskKind.FLIT:
+            st.cutter_y_m = 0.0
+        elif kind is TaskKind.PUSH:
+            if outcome.stalled:
+                self._log_refusal(task, "push_stalled")
+            else:
+                st.conveyor_offset_m[task.section] += self.executor_push_stroke()
+        elif kind is TaskKind.ADVANCE:
+            tsr = int(self.layout.tsrs_of_section(task.section)[task.tsr])
+            st.support_x_m[tsr][task.support - 1] += self._web
+            st.setting_pressure_pa[tsr][task.support - 1] = self.stable_pa
+            if task.support == 1:
+                self.exposure.close((task.cycle, tsr), self.t)
+            if outcome.slipped:
+                self.events.append(
+                    Event(
+                        self.t, "error", task.robots[0], f"stationary part slipped during {task.id}"
+                    )
+                )
+        if outcome.force_peak_n > outcome.force_limit_n:
+            self.events.append(
+                Event(
+                    self.t,
+                    "error",
+                    task.robots[0],
+                    f"{task.id} needed {outcome.force_peak_n:.0f} N, "
+                    f"limit {outcome.force_limit_n:.0f} N",
+                )
+            )
+
+    def _log_refusal(self, task: Task, reason: str) -> None:
+        self.refusals[reason] += 1
+        self.events.append(
+            Event(self.t, "warning", task.robots[0], f"gate refused {task.id}: {reason}")
+        )
+
+    def advance(self, until_s: float) -> bool:
+        """Jump the clock to the next task completion (at most ``until_s``) and finish
+        every task that ends then. Returns False when nothing more can happen."""
+        if not self._heap:
+            self.t = until_s
+            return False
+        end = self._heap[0][0]
+        if end > until_s:
+            self.t = until_s
+            return False
+        self.t = end
+        while self._heap and self._heap[0][0] <= end + 1e-9:
+            _, _, task = heapq.heappop(self._heap)
+            ready, start, outcome, fault_s = self.running.pop(task)
+            self.records.append(
+                TaskRecord(
+                    task,
+                    task.robots,
+                    ready,
+                    start,
+                    self.t,
+                    self._waited.pop(task, ""),
+                    outcome,
+                    fault_s,
+                )
+            )
+            self.done.add(task)
+            self._on_end(task, outcome)
+            self._remaining[task.cycle] -= 1
+            if self._remaining[task.cycle] == 0:
+                self.cycle_end_s.append(self.t)
+                self.events.append(Event(self.t, "info", "face", f"cycle {task.cycle} done"))
+                self._prune(task.cycle)
+            for succ in list(self.graph.successors(task)):
+                self._maybe_ready(succ)
+        return True
+
+    def _prune(self, cycle: int) -> None:
+        """Forget the graph of cycles that are fully done, keeping memory flat."""
+        old = [tk for tk in self.graph.nodes if tk.cycle < cycle and tk in self.done]
+        self.graph.remove_nodes_from(old)
+        self.done.difference_update(old)
+
+    def note_blocked(self, task: Task, reason: str) -> None:
+        """Record that ``task`` was ready but held by ``reason`` (counted once per reason)."""
+        if self.blocked.get(task) == reason:
+            return
+        self.blocked[task] = reason
+        if not reason.startswith("busy:"):
+            self._log_refusal(task, reason)
+
+    def _state_if_started(self, task: Task) -> FaceState:
+        """The state with the moving part lowered to its setpoint, for gate predictions."""
+        tsr = self.layout.tsrs_of_section(task.section)[task.tsr]
+        pressures = [list(p) for p in self.state.setting_pressure_pa]
+        pressures[tsr][task.support - 1] = self.setpoints_pa[task.support - 1]
+        return replace(self.state, setting_pressure_pa=pressures)
+
+
+Policy = Callable[[Simulation], None]
+
+
+def scheduler_policy(sim: Simulation) -> None:
+    """The built-in scheduler: start every ready task whose gates are met, in order."""
+    for task in sim.ready_tasks():
+        reason = sim.gate(task)
+        if reason is None:
+            sim.start(task)
+        else:
+            sim.note_blocked(task, reason)
+
+
+def run_simulation(
+    sim: Simulation,
+    hours: float,
+    policy: Policy = scheduler_policy,
+    progress: Callable[[float], None] | None = None,
+) -> Simulation:
+    """Run ``policy`` on ``sim`` for ``hours`` of simulated time."""
+    horizon = hours * 3600.0
+    while sim.t < horizon:
+        policy(sim)
+        if not sim.advance(horizon):
+            break
+        if progress is not None:
+            progress(sim.t)
+    sim.t = horizon if sim.t < horizon else sim.t
+    sim.exposure.finish(sim.t)
+    return sim
+
+
+def face_advance_m(sim: Simulation) -> float:
+    """Face advance in m: the mean advance of the TSRs' support 2."""
+    return float(np.mean([x[1] for x in sim.state.support_x_m]))
