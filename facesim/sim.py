@@ -7,11 +7,12 @@ then jumps to the next task completion. Nothing is stepped while nothing moves.
 
 from __future__ import annotations
 
+import functools
 import heapq
 import itertools
 from collections import Counter
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import networkx as nx
 import numpy as np
@@ -254,17 +255,11 @@ class Simulation:
         tsr = self.layout.tsrs_of_section(task.section)[task.tsr]
         moving = task.support
         pressures = self.state.setting_pressure_pa[tsr]
-        window = pressure_window(
-            self.scenario.robots.tsr.model,
-            moving,
-            pressures[2 - moving],
-            self.p_min_pa,
-            self.p_max_pa,
-            self.scenario.robots.tsr.drive.a_max,
-        )
-        if not window.contains(self.setpoints_pa[moving - 1]):
+        if not self._setpoint_in_window(moving, pressures[2 - moving]):
             return "pressure_window"
-        predicted = self.predictor.advance_outcome(task, self._state_if_started(task))
+        predicted = self.predictor.advance_at(
+            moving, self.setpoints_pa[moving - 1], pressures[2 - moving]
+        )
         if predicted.friction_margin < MIN_FRICTION_MARGIN:
             return "stationary_friction_margin"
         if predicted.force_peak_n > predicted.force_limit_n:
@@ -425,12 +420,14 @@ class Simulation:
         if not reason.startswith("busy:"):
             self._log_refusal(task, reason)
 
-    def _state_if_started(self, task: Task) -> FaceState:
-        """The state with the moving part lowered to its setpoint, for gate predictions."""
-        tsr = self.layout.tsrs_of_section(task.section)[task.tsr]
-        pressures = [list(p) for p in self.state.setting_pressure_pa]
-        pressures[tsr][task.support - 1] = self.setpoints_pa[task.support - 1]
-        return replace(self.state, setting_pressure_pa=pressures)
+    @functools.lru_cache(maxsize=256)  # noqa: B019 - one simulation per run
+    def _setpoint_in_window(self, moving: int, stationary_pa: float) -> bool:
+        """The moving part's setpoint lies in its window, given the stationary pressure."""
+        tsr = self.scenario.robots.tsr
+        window = pressure_window(
+            tsr.model, moving, stationary_pa, self.p_min_pa, self.p_max_pa, tsr.drive.a_max
+        )
+        return bool(window.contains(self.setpoints_pa[moving - 1]))
 
 
 Policy = Callable[[Simulation], None]

@@ -6,6 +6,7 @@ pymunk; both read the scenario the same way, so the KPIs agree.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Protocol
@@ -85,13 +86,17 @@ class FastExecutor:
 
     def advance_outcome(self, task: Task, state: FaceState) -> Outcome:
         """Drive under pressure of one TSR part, at the breakaway (worst) instant."""
-        drive = self.tsr.drive
-        moving = task.support
         pressures = state.setting_pressure_pa[self._tsr_index(task)]
-        peak = float(
-            drive_force(self.tsr.model, moving, pressures[moving - 1], 0.0, self.profile.accel)
-        )
-        holding = float(breakaway_force(self.tsr.model, 3 - moving, pressures[2 - moving]))
+        moving = task.support
+        return self.advance_at(moving, pressures[moving - 1], pressures[2 - moving])
+
+    @functools.lru_cache(maxsize=256)  # noqa: B019 - one executor per run, few pressure pairs
+    def advance_at(self, moving: int, moving_pa: float, stationary_pa: float) -> Outcome:
+        """Outcome of moving support ``moving`` set at ``moving_pa``, the other at
+        ``stationary_pa``."""
+        drive = self.tsr.drive
+        peak = float(drive_force(self.tsr.model, moving, moving_pa, 0.0, self.profile.accel))
+        holding = float(breakaway_force(self.tsr.model, 3 - moving, stationary_pa))
         limit = self.tsr.thrust_limit_n if moving == 1 else self.pull_limit_n
         extra = drive.transition_s if moving == 1 else drive.reset_time_s
         return Outcome(drive.duration_s + extra, peak, limit, holding / peak - 1.0)
