@@ -85,6 +85,33 @@ def _cmd_view(args: argparse.Namespace) -> int:
     return view_recording(args.path)
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from facesim.scenario import load_scenario
+    from facesim.sweep import parse_vary, run_sweep
+
+    summary = run_sweep(
+        load_scenario(args.scenario),
+        [parse_vary(text) for text in args.vary],
+        args.seeds,
+        args.out,
+        hours=args.hours,
+        fidelity=args.fidelity,
+        engine=args.engine,
+        scheduler=args.scheduler,
+        workers=args.workers,
+    )
+    print(f"{summary.total} runs in {summary.out}: {summary.ran} run, {summary.skipped} resumed")
+    return 0
+
+
+def _cmd_plot(args: argparse.Namespace) -> int:
+    from facesim.sweep import plot_results
+
+    out = plot_results(args.results, args.x, args.y, args.out, hue=args.hue, band=args.band)
+    print(f"plot written to {out}")
+    return 0
+
+
 class _Progress:
     """A tqdm bar over simulated hours, shown on long runs when stderr is a terminal."""
 
@@ -174,6 +201,35 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("view", help="open a Rerun recording")
     p.add_argument("path", type=Path)
     p.set_defaults(func=_cmd_view)
+
+    p = sub.add_parser("sweep", help="run a scenario over varied fields and seeds into Parquet")
+    p.add_argument("scenario", type=_scenario_path, help="a scenario file or shipped name")
+    p.add_argument(
+        "--vary",
+        action="append",
+        default=[],
+        metavar="PATH=SPEC",
+        help="a field by dotted path and a range start:stop:step (stop included) or a list a,b,c",
+    )
+    p.add_argument("--seeds", type=_whole(), default=1, help="run seeds 0..N-1 (default 1)")
+    p.add_argument("--out", type=Path, required=True, help="the results dataset directory")
+    p.add_argument("--engine", choices=("local", "dask"), default="local")
+    p.add_argument("--scheduler", default=None, help="a Dask scheduler address (engine dask)")
+    p.add_argument(
+        "--workers", type=_whole(), default=None, help="worker processes (default: CPUs)"
+    )
+    p.add_argument("--hours", type=_positive_float(), default=None)
+    p.add_argument("--fidelity", choices=("physics", "fast"), default="fast")
+    p.set_defaults(func=_cmd_sweep)
+
+    p = sub.add_parser("plot", help="plot a sweep's KPI against a varied field, seeds as bands")
+    p.add_argument("results", type=Path, help="a sweep's results directory")
+    p.add_argument("--x", required=True, help="the column on the x axis, e.g. face.length_m")
+    p.add_argument("--y", required=True, help="the KPI on the y axis, e.g. advance_m_per_shift")
+    p.add_argument("--hue", default=None, help="a column to draw one line per value of")
+    p.add_argument("--band", choices=("minmax", "std"), default="minmax")
+    p.add_argument("--out", type=Path, required=True, help="the PNG to write")
+    p.set_defaults(func=_cmd_plot)
     return parser
 
 

@@ -1,0 +1,105 @@
+"""Planner plots of a sweep: a KPI against a varied field, with the spread over seeds
+drawn as a band around the mean."""
+
+from __future__ import annotations
+
+import io
+import math
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from facesim.errors import UserInputError
+from facesim.io import atomic_write_bytes
+from facesim.sweep.store import read_results
+
+BANDS = ("minmax", "std")
+
+
+def _column(table: pa.Table, name: str, flag: str, numeric: bool) -> list:
+    if name not in table.column_names:
+        raise UserInputError(flag, f"a column of the results, got {name!r}")
+    values = table.column(name).to_pylist()
+    if numeric and not all(
+        isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v) for v in values
+    ):
+        raise UserInputError(flag, f"a numeric column, got {name!r}")
+    return values
+
+
+def band_series(
+    table: pa.Table, x: str, y: str, hue: str | None = None
+) -> dict[object, dict[str, np.ndarray]]:
+    """Per hue value, the sorted x values and the mean, std, min and max of y at each.
+
+    Every row with the same x (and hue) is pooled: seeds and any other varied field.
+
+    Raises:
+        UserInputError: a column that is missing or not numeric.
+    """
+    xs = _column(table, x, "--x", numeric=True)
+    ys = _column(table, y, "--y", numeric=True)
+    hues = _column(table, hue, "--hue", numeric=False) if hue else [None] * len(xs)
+    pooled: dict[object, dict[float, list[float]]] = defaultdict(lambda: defaultdict(list))
+    for xv, yv, hv in zip(xs, ys, hues, strict=True):
+        pooled[hv][xv].append(float(yv))
+    series = {}
+    for hv in sorted(pooled, key=str):
+        points = sorted(pooled[hv])
+        samples = [np.asarray(pooled[hv][p]) for p in points]
+        series[hv] = {
+            "x": np.asarray(points, dtype=float),
+            "mean": np.array([s.mean() for s in samples]),
+            "std": np.array([s.std() for s in samples]),
+            "min": np.array([s.min() for s in samples]),
+            "max": np.array([s.max() for s in samples]),
+            "n": np.array([s.size for s in samples]),
+        }
+    return series
+
+
+def plot_results(
+    results: str | Path,
+    x: str,
+    y: str,
+    out: str | Path,
+    hue: str | None = None,
+    band: str = "minmax",
+) -> Path:
+    """Plot mean ``y`` against ``x`` (a line per ``hue`` value) and write a PNG atomically.
+
+    ``band`` is ``minmax`` (the range over the pooled runs) or ``std`` (mean ± 1 std).
+
+    Raises:
+        UserInputError: bad results, columns or band.
+    """
+    if band not in BANDS:
+        raise UserInputError("--band", f"one of {', '.join(BANDS)}, got {band!r}")
+    series = band_series(read_results(results), x, y, hue)
+    fig = Figure(figsize=(7, 4.5), dpi=100)
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
+    for hv, s in series.items():
+        low, high = (
+            (s["min"], s["max"])
+            if band == "minmax"
+            else (s["mean"] - s["std"], s["mean"] + s["std"])
+        )
+        (line,) = ax.plot(s["x"], s["mean"], marker="o", label=None if hue is None else str(hv))
+        ax.fill_between(s["x"], low, high, color=line.get_color(), alpha=0.25, linewidth=0)
+    ax.set_xlabel(x)
+    ax.set_ylabel(y)
+    runs = int(max(s["n"].max() for s in series.values()))
+    spread = "min–max" if band == "minmax" else "±1 std"
+    ax.set_title(f"{y} (mean; band {spread} over up to {runs} runs per point)", fontsize=10)
+    if hue is not None:
+        ax.legend(title=hue)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png")
+    return atomic_write_bytes(out, buffer.getvalue())
