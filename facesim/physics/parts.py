@@ -1,0 +1,156 @@
+"""Bodies held by roof and floor friction, and the cylinders between them (pymunk, plan view).
+
+A TSR part (or a platform) pressed between roof and floor is either *set* or *driven*.
+A set part carries DESIGN.md's friction idiom: a PivotJoint to the static body with
+max_bias = 0 and max_force = f(v)·N (N = Q_roof + Q_floor), so it sticks below fs·N
+and slips above it, emergently. A driven part, one that a cylinder moves along a
+stroke, has no pivot: its kinetic friction f(v)·N is applied as a force against its
+motion. (A friction pivot fighting a stiff cylinder needs thousands of solver
+iterations to saturate at a TSR's tiny accelerations; an explicit force is exact.)
+Parts not involved in a move are left out of the space and cost nothing.
+"""
+
+from __future__ import annotations
+
+import math
+
+import pymunk
+
+from facesim.errors import UserInputError
+from facesim.model import TsrParams, loads
+
+_REST_SPEED_M_S = 1e-9
+
+
+class FrictionPart:
+    """A dynamic body on roof and floor with its friction pivot (SI units).
+
+    Args:
+        name: label used in reports, e.g. ``"tsr3.support_1"``.
+        mass_kg: mass of the part.
+        x_m, y_m: plan position of its centre.
+        fs, fd, v_st: static and dynamic friction coefficients, Stribeck speed in m/s.
+    """
+
+    __slots__ = (
+        "body",
+        "pivot",
+        "name",
+        "mass_kg",
+        "fs",
+        "fd",
+        "v_st",
+        "normal_n",
+        "stribeck",
+        "held",
+    )
+
+    def __init__(
+        self, name: str, mass_kg: float, x_m: float, y_m: float, fs: float, fd: float, v_st: float
+    ) -> None:
+        self.body = pymunk.Body(mass_kg, math.inf)  # a part on roof and floor does not yaw
+        self.body.position = (x_m, y_m)
+        ground = pymunk.Body(body_type=pymunk.Body.STATIC)  # roof and floor under this part
+        self.pivot = pymunk.PivotJoint(ground, self.body, (0, 0), (0, 0))
+        self.pivot.max_bias = 0.0
+        self.held = False
+        self.name = name
+        self.mass_kg = mass_kg
+        self.fs, self.fd, self.v_st = fs, fd, v_st
+        self.normal_n = 0.0
+        self.stribeck = True
+
+    @property
+    def breakaway_n(self) -> float:
+        """Largest static friction fs·N in N."""
+        return self.fs * self.normal_n
+
+    def friction_coefficient(self, speed_m_s: float) -> float:
+        """f(v): Stribeck, or the simplified model's constant fd when Stribeck is off."""
+        if self.stribeck:
+            return self.fd + (self.fs - self.fd) * math.exp(-((speed_m_s / self.v_st) ** 2))
+        return self.fd
+
+    def speed_m_s(self) -> float:
+        """Plan speed in m/s."""
+        vx, vy = self.body.velocity
+        return math.hypot(vx, vy)
+
+    def update_pivot(self) -> float:
+        """Set the friction pivot's max force to f(v)·N for the next step; return it in N."""
+        force = self.friction_coefficient(self.speed_m_s()) * self.normal_n
+        self.pivot.max_force = force
+        return force
+
+    def apply_friction(self, dir_x: float, dir_y: float) -> float:
+        """Apply kinetic friction against the motion (or against (dir_x, dir_y) at rest)."""
+        vx, vy = self.body.velocity
+        speed = math.hypot(vx, vy)
+        force = self.friction_coefficient(speed) * self.normal_n
+        if speed > _REST_SPEED_M_S:
+            self.body.force = (-force * vx / speed, -force * vy / speed)
+        else:
+            self.body.force = (-force * dir_x, -force * dir_y)
+        return force
+
+    def stop_reversal(self, dir_x: float, dir_y: float) -> None:
+        """Friction cannot drive a body backwards: zero a velocity against (dir_x, dir_y)."""
+        vx, vy = self.body.velocity
+        if vx * dir_x + vy * dir_y < 0.0:
+            self.body.velocity = (0.0, 0.0)
+
+    def hold(self, space: pymunk.Space) -> None:
+        """Put the part in ``space`` as set: at rest, held by its friction pivot."""
+        b = self.body
+        b.velocity = (0.0, 0.0)
+        b.force = (0.0, 0.0)
+        self.pivot.a.position = b.position
+        self.update_pivot()
+        space.add(b, self.pivot)
+        self.held = True
+
+    def drive(self, space: pymunk.Space) -> None:
+        """Put the part in ``space`` as driven: at rest, with no pivot."""
+        b = self.body
+        b.velocity = (0.0, 0.0)
+        b.force = (0.0, 0.0)
+        space.add(b)
+
+    def leave(self, space: pymunk.Space) -> None:
+        """Take the part (and its pivot, if held) out of ``space``; it is set where it stopped."""
+        if self.held:
+            space.remove(self.pivot)
+            self.held = False
+        self.body.velocity = (0.0, 0.0)
+        space.remove(self.body)
+
+
+def tsr_normal_force_n(model: TsrParams, support: int, pressure_pa: float) -> float:
+    """N = Q_roof + Q_floor in N of a support set at base pressure ``pressure_pa``."""
+    q_roof, q_floor = loads(model, support, pressure_pa)
+    return float(q_roof) + float(q_floor)
+
+
+def check_pressure(
+    field: str, model: TsrParams, support: int, pressure_pa: float, p_max_pa: float
+) -> None:
+    """Raise UserInputError unless weight/S_floor <= pressure_pa <= p_max_pa."""
+    s_floor = model.S12 if support == 1 else model.S22
+    weight = model.G1 if support == 1 else model.G2
+    low = weight / s_floor
+    if not (math.isfinite(pressure_pa) and low <= pressure_pa <= p_max_pa):
+        raise UserInputError(
+            field,
+            f"a base pressure in [{low:.6g}, {p_max_pa:.6g}] Pa (own weight over the base "
+            f"area up to the floor limit p_max), got {pressure_pa!r}",
+        )
+
+
+def make_cylinder(
+    a: pymunk.Body, b: pymunk.Body, anchor_a: tuple[float, float], anchor_b: tuple[float, float]
+) -> pymunk.PinJoint:
+    """A hydraulic cylinder from ``a`` to ``b``: a pin whose length follows the stroke exactly."""
+    pin = pymunk.PinJoint(a, b, anchor_a, anchor_b)
+    pin.error_bias = 0.0  # reach the commanded length within one step
+    pin.collide_bodies = False
+    return pin
