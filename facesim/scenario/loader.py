@@ -16,9 +16,11 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import json
 import math
 import numbers
 import os
+import re
 import tomllib
 import warnings
 from collections.abc import Mapping
@@ -168,6 +170,7 @@ _RANGES: dict[tuple[type, str], _Range] = {
     (EndSupportParams, "width_m"): _pos(10.0),
     (StrategyParams, "pipeline_depth"): _Range(1, 1_000),
     (StrategyParams, "partial_pushes"): _Range(0, 100),
+    (StrategyParams, "max_unsupported_length_m"): _pos(1_000.0),
     (RunParams, "hours"): _pos(10_000.0),
     (RunParams, "seed"): _Range(0, 2**63 - 1),
     (RunParams, "dt_s"): _pos(10.0),
@@ -199,8 +202,13 @@ def _show(value: Any) -> str:
     return text if len(text) <= 40 else text[:37] + "..."
 
 
+_BARE_KEY = re.compile(r"[A-Za-z0-9_-]+")
+
+
 def _join(path: str, key: str) -> str:
-    return f"{path}.{key}" if path else key
+    """``path.key``, quoting the key as TOML does when it is not a bare key."""
+    shown = key if _BARE_KEY.fullmatch(key) else json.dumps(key)
+    return f"{path}.{shown}" if path else shown
 
 
 def _read_scalar(hint: Any, value: Any, path: str, owner: type, name: str) -> Any:

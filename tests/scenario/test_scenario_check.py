@@ -130,23 +130,26 @@ def test_run_check_bad_arguments_exit_2(capsys: pytest.CaptureFixture[str]) -> N
     assert "unrecognised arguments: --nope" in capsys.readouterr().err
 
 
-def _run_check_process(*argv: str) -> subprocess.CompletedProcess[str]:
-    code = (
-        "import sys; from facesim.scenario.check import run_check; "
-        "sys.exit(run_check(sys.argv[1:]))"
-    )
+def _facesim_check(*argv: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
-        [sys.executable, "-c", code, *argv], capture_output=True, text=True, cwd=ROOT, timeout=60
+        [sys.executable, "-m", "facesim", "check", *argv],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=60,
     )
 
 
-def test_check_process_exit_codes(tmp_path: Path) -> None:
-    ok = _run_check_process(str(SCENARIOS / "face_30m.toml"), "--json")
+def test_facesim_check_command_exit_codes(tmp_path: Path) -> None:
+    ok = _facesim_check(str(SCENARIOS / "face_30m.toml"), "--json")
     assert ok.returncode == 0
     assert json.loads(ok.stdout)["scenario"] == "face_30m"
+    short = _facesim_check(str(SCENARIOS / "face_15m.toml"))
+    assert short.returncode == 1
+    assert "one full-web S-bend does not fit on the 15 m face" in short.stdout
     bad = tmp_path / "bad.toml"
     bad.write_bytes(b"\x00\x01 not toml")
-    failed = _run_check_process(str(bad))
+    failed = _facesim_check(str(bad))
     assert failed.returncode == 2
     assert failed.stderr.count("\n") == 1
     assert "Traceback" not in failed.stderr
