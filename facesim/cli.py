@@ -10,6 +10,7 @@ from pathlib import Path
 
 from facesim.errors import UserInputError
 
+STRATEGIES = ("paper", "pipelined", "bidirectional")
 SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
 EXIT_USER_ERROR = 2
 
@@ -74,6 +75,25 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
         write_recording(result, args.rrd, spawn=args.spawn)
         print(f"Rerun recording written to {args.rrd} (open it with: facesim view {args.rrd})")
+    return 0
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from facesim.api import simulate
+    from facesim.kpi.table import format_comparison
+    from facesim.scenario import load_scenario
+
+    runs = []
+    for path in args.scenarios:
+        scenario = load_scenario(path)
+        for strategy in args.strategies.split(","):
+            if strategy not in STRATEGIES:
+                raise UserInputError(
+                    "--strategies", f"names from {', '.join(STRATEGIES)}, got {strategy!r}"
+                )
+            chosen = scenario.with_overrides({"strategy.name": strategy})
+            runs.append(simulate(chosen, args.hours, args.seed, args.fidelity).kpis)
+    print(format_comparison(runs))
     return 0
 
 
@@ -192,11 +212,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--hours", type=_positive_float(), default=None)
     p.add_argument("--seed", type=_whole(), default=None)
     p.add_argument("--fidelity", choices=("physics", "fast"), default=None)
-    p.add_argument("--strategy", choices=("paper", "pipelined", "bidirectional"), default=None)
+    p.add_argument("--strategy", choices=STRATEGIES, default=None)
     p.add_argument("--json", type=Path, default=None, help="write the KPIs as JSON here")
     p.add_argument("--rrd", type=Path, default=None, help="write a Rerun recording here")
     p.add_argument("--spawn", action="store_true", help="open the Rerun viewer too")
     p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("compare", help="a Markdown table of KPIs: scenarios x strategies")
+    p.add_argument("scenarios", nargs="+", type=_scenario_path, help="scenario files or names")
+    p.add_argument("--strategies", default=",".join(STRATEGIES), help="comma-separated names")
+    p.add_argument("--hours", type=_positive_float(), default=8.0)
+    p.add_argument("--seed", type=_whole(), default=None)
+    p.add_argument("--fidelity", choices=("physics", "fast"), default="fast")
+    p.set_defaults(func=_cmd_compare)
 
     p = sub.add_parser("view", help="open a Rerun recording")
     p.add_argument("path", type=Path)

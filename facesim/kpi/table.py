@@ -66,3 +66,37 @@ def format_kpis(kpis: dict[str, Any]) -> str:
         rows.append(("wall time", f"{kpis['wall_s']:.2f} s"))
     width = max(len(k) for k, _ in rows)
     return "\n".join(f"{k:<{width}}  {v}" for k, v in rows)
+
+
+COMPARE_COLUMNS = (
+    ("face", lambda k: f"{k['face_length_m']:.0f} m"),
+    ("strategy", lambda k: k["strategy"]),
+    ("advance m/shift", lambda k: f"{k['advance_m_per_shift']:.2f}"),
+    (
+        "cycle min",
+        lambda k: "-" if k["cycle_time_s_mean"] is None else f"{k['cycle_time_s_mean'] / 60:.1f}",
+    ),
+    ("coal t/shift", lambda k: f"{k['coal_t_per_shift']:.0f}"),
+    ("cutter util.", lambda k: f"{k['utilisation']['cutter']:.0%}"),
+    ("roof exposed max m²", lambda k: f"{k['roof_exposure_max_m2']:.1f}"),
+    ("longest exposure min", lambda k: f"{k['roof_exposure_max_s'] / 60:.1f}"),
+    ("gate refusals", lambda k: str(k["gate_refusals"]["total"])),
+    ("main wait", lambda k: _main_wait(k)),
+)
+
+
+def _main_wait(kpis: dict[str, Any]) -> str:
+    """The gate or robot that held the most task starts."""
+    reasons: dict[str, int] = {}
+    for per_robot in kpis["bottleneck"]["waited_on"].values():
+        for reason, n in per_robot.items():
+            reasons[reason] = reasons.get(reason, 0) + n
+    return max(reasons, key=lambda r: reasons[r]) if reasons else "-"
+
+
+def format_comparison(all_kpis: list[dict[str, Any]]) -> str:
+    """A Markdown table of several runs' headline KPIs, one row per run."""
+    head = "| " + " | ".join(c for c, _ in COMPARE_COLUMNS) + " |"
+    rule = "|" + "|".join("---" for _ in COMPARE_COLUMNS) + "|"
+    rows = ["| " + " | ".join(f(k) for _, f in COMPARE_COLUMNS) + " |" for k in all_kpis]
+    return "\n".join([head, rule, *rows])
