@@ -207,9 +207,7 @@ class Simulation:
         return None
 
     def _gate_cut(self, task: Task) -> str | None:
-        if any(
-            t.kind is TaskKind.ADVANCE and t.section == task.section for t in self.running
-        ):
+        if any(t.kind is TaskKind.ADVANCE and t.section == task.section for t in self.running):
             return "tsr_moving_in_section"
         limit = self.scenario.strategy.max_unsupported_length_m
         strips = len(self.exposure.open_since) + 2

@@ -49,8 +49,11 @@ class DriveProfile:
         T, r, v, a = self.duration_s, self.ramp_s, self.v_max, self.accel
         up, down = t < r, t > T - r
         td = T - t
-        x = np.where(up, 0.5 * a * t**2, np.where(down, self.distance_m - 0.5 * a * td**2,
-                                                  0.5 * a * r**2 + v * (t - r)))
+        x = np.where(
+            up,
+            0.5 * a * t**2,
+            np.where(down, self.distance_m - 0.5 * a * td**2, 0.5 * a * r**2 + v * (t - r)),
+        )
         vel = np.where(up, a * t, np.where(down, a * td, v))
         acc = np.where(up, a, np.where(down, -a, 0.0))
         outside = (np.asarray(t_s) <= 0) | (np.asarray(t_s) >= T)

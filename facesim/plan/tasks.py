@@ -143,7 +143,9 @@ def cycle_graph(layout: FaceLayout, scenario: Scenario, cycle: int) -> nx.DiGrap
         previous_cut = cut
         chain: list[Task] = [cut]
         chain += [Task(cycle, TaskKind.PUSH, s, passno=k) for k in range(passes)]
-        chain += [Task(cycle, TaskKind.ADVANCE, s, tsr=t, support=p) for t in (0, 1) for p in (1, 2)]
+        chain += [
+            Task(cycle, TaskKind.ADVANCE, s, tsr=t, support=p) for t in (0, 1) for p in (1, 2)
+        ]
         pull = Task(cycle, TaskKind.PULL, s)
         chain += [pull, Task(cycle, TaskKind.BOLT, s)]
         nx.add_path(g, chain)

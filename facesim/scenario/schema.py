@@ -18,7 +18,8 @@ class RoofRock:
     """Roof rock of the pillar (Table 1) and the roof criterion in force."""
 
     sigma_t_pa: float = 1.2e6  # paper, Table 1: roof tensile strength
-    q0_pa: float = 0.28e6  # assumed: physical rock load; gives p_min ≈ 0.021 MPa at b = 30 m (plate form)
+    # assumed: a physical rock load; gives p_min ≈ 0.021 MPa at b = 30 m in the plate form
+    q0_pa: float = 0.28e6
     paper_q0_pa: float = 233e6  # paper, Table 1: q0 as printed, used only by criterion "paper"
     a_m: float = 15.0  # paper, Table 1: length of the empty roof along the side walls
     delta_m: float = 4.0  # paper, Table 1: roof thickness
