@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -261,8 +262,16 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _one_line_warning(
+    message: Warning | str, category: type[Warning], *_: object, **__: object
+) -> None:
+    """Show a warning (e.g. a face length outside 15–40 m) as one line on stderr."""
+    print(f"facesim: warning: {message}", file=sys.stderr)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point: returns the exit code (0 ok, 1 failed check, 2 bad input)."""
+    warnings.showwarning = _one_line_warning
     try:
         args = build_parser().parse_args(argv)
         return int(args.func(args))
