@@ -10,10 +10,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from facesim.model import (
+    DriveProfile,
     TsrParams,
     breakaway_force,
     cylinder_resistance,
@@ -26,6 +28,9 @@ from facesim.model import (
     roof_pressure,
 )
 from facesim.model.roof import plate_capacity
+
+if TYPE_CHECKING:
+    from facesim.scenario.schema import Scenario
 
 MPA = 1e6
 KN = 1e3
@@ -108,19 +113,59 @@ def _mpa(id_: str, quantity: str, paper: str | None, model: float, **kw: object)
     return Row(id_, quantity, paper, float(model), "Pa", "MPa", MPA, **kw)  # type: ignore[arg-type]
 
 
-def model_rows(params: TsrParams | None = None) -> list[Row]:
+@dataclass(frozen=True)
+class DriveCase:
+    """The §4.4 drive and limits a validation runs at (SI); defaults are the paper's."""
+
+    support_1_pressure_pa: float = 0.1 * MPA
+    support_2_pressure_pa: float = 0.07 * MPA
+    stable_pressure_pa: float = STABLE_PA
+    p_min_pa: float = PAPER_P_MIN_PA
+    p_max_pa: float = PAPER_C * PAPER_UCS_PA
+    a_max: float = PAPER_A_MAX
+    stroke_m: float = 0.8
+    duration_s: float = 60.0
+    ramp_s: float = 16.0
+
+    @classmethod
+    def of(cls, scenario: Scenario) -> DriveCase:
+        """The drive case of a scenario: its setpoints, limits and drive profile."""
+        from facesim.scenario import derived
+
+        drive = scenario.robots.tsr.drive
+        p12, p22 = derived.setpoints_pa(scenario)
+        return cls(
+            p12,
+            p22,
+            drive.stable_pressure_pa,
+            derived.p_min_pa(scenario),
+            derived.p_max_pa(scenario),
+            drive.a_max,
+            scenario.face.web_depth_m,
+            drive.duration_s,
+            drive.ramp_s,
+        )
+
+    def profile(self) -> DriveProfile:
+        """The trapezoidal drive of one part."""
+        return drive_profile(self.stroke_m, self.duration_s, self.ramp_s)
+
+
+def model_rows(params: TsrParams | None = None, case: DriveCase | None = None) -> list[Row]:
     """Every row of MODEL.md's "Numbers the paper reports", the §4.4 curve, and the
-    paper's inconsistencies."""
+    paper's inconsistencies, for ``params`` driven as in ``case``."""
     p = params or TsrParams.paper()
-    p_max = floor_max_pressure(PAPER_UCS_PA, PAPER_C)
-    w1 = pressure_window(p, 1, STABLE_PA, PAPER_P_MIN_PA, p_max, PAPER_A_MAX)
-    w2 = pressure_window(p, 2, STABLE_PA, PAPER_P_MIN_PA, p_max, PAPER_A_MAX)
-    profile = drive_profile(0.8, 60.0, 16.0)
+    c = case or DriveCase()
+    p12d, p22d, stable = c.support_1_pressure_pa, c.support_2_pressure_pa, c.stable_pressure_pa
+    p_max = c.p_max_pa
+    w1 = pressure_window(p, 1, stable, c.p_min_pa, p_max, c.a_max)
+    w2 = pressure_window(p, 2, stable, c.p_min_pa, p_max, c.a_max)
+    profile = c.profile()
     v = profile.v_max
     a0 = profile.accel
-    q11_d, _ = loads(p, 1, 0.1 * MPA)
-    q21_s, _ = loads(p, 2, STABLE_PA)
-    q21_d, _ = loads(p, 2, 0.07 * MPA)
+    q11_d, _ = loads(p, 1, p12d)
+    q21_s, _ = loads(p, 2, stable)
+    q21_d, _ = loads(p, 2, p22d)
     rows = [
         _mpa("p_max", "floor limit C·σb", "0.2", p_max),
         _mpa("P12d_low", "P12d window low, support 2 at 0.2 MPa", "0.056", w1.low),
@@ -221,62 +266,68 @@ def model_rows(params: TsrParams | None = None) -> list[Row]:
             "push_start",
             "push force at start (Stribeck), P12d = 0.1",
             "427",
-            drive_force(p, 1, 0.1 * MPA, 0.0, a0),
+            drive_force(p, 1, p12d, 0.0, a0),
         ),
         _kn(
             "push_plateau",
             "push force at constant speed (Stribeck)",
             "399",
-            drive_force(p, 1, 0.1 * MPA, v, 0.0),
+            drive_force(p, 1, p12d, v, 0.0),
         ),
         _kn(
             "pull_start",
             "pull force at start (Stribeck), P22d = 0.07",
             "331",
-            drive_force(p, 2, 0.07 * MPA, 0.0, a0),
+            drive_force(p, 2, p22d, 0.0, a0),
         ),
         _kn(
             "pull_plateau",
             "pull force at constant speed (Stribeck)",
             "309",
-            drive_force(p, 2, 0.07 * MPA, v, 0.0),
+            drive_force(p, 2, p22d, v, 0.0),
         ),
         _kn(
             "push_fd",
             "push force, no Stribeck (f = fd)",
             "398",
-            drive_force(p, 1, 0.1 * MPA, v, 0.0, stribeck=False),
+            drive_force(p, 1, p12d, v, 0.0, stribeck=False),
         ),
         _kn(
             "pull_fd",
             "pull force, no Stribeck (f = fd)",
             "309",
-            drive_force(p, 2, 0.07 * MPA, v, 0.0, stribeck=False),
+            drive_force(p, 2, p22d, v, 0.0, stribeck=False),
         ),
         _kn("Q11_driving", "roof force, support 1 driving at 0.1 MPa", "623", q11_d),
         _kn("Q21_stable", "roof force, support 2 stable at 0.2 MPa", "1643", q21_s),
         _kn("Q21_driving", "roof force, support 2 driving at 0.07 MPa", "473", q21_d),
     ]
-    rows += curve_rows(p)
+    rows += curve_rows(p, c)
     rows += inconsistency_rows(p)
     return rows
 
 
-def curve_rows(p: TsrParams) -> list[Row]:
+def curve_rows(p: TsrParams, case: DriveCase) -> list[Row]:
     """The §4.4 force curve at the start, plateau and end of each move, beside the
     paper's Adams curve (426 → 398 → 426 kN push, 333 → 305 → 330 kN pull).
 
     The paper claims at most 1.3 % between its model and Adams; the last row gives the
     largest error actually found, which exceeds that claim at the pull plateau.
     """
-    profile = drive_profile(0.8, 60.0, 16.0)
-    t = np.array([1e-9, 30.0, 60.0 - 1e-9])
+    profile = case.profile()
+    T = case.duration_s
+    t = np.array([1e-9, T / 2, T - 1e-9])
     _, v, a = profile(t)
     out = []
     errors = []
     for label, forces, adams, offset in (
-        ("push", drive_force(p, 1, 0.1 * MPA, v, a), ("426", "398", "426"), 0.0),
-        ("pull", drive_force(p, 2, 0.07 * MPA, v, a), ("333", "305", "330"), 70.0),
+        ("push", drive_force(p, 1, case.support_1_pressure_pa, v, a), ("426", "398", "426"), 0.0),
+        (
+            "pull",
+            drive_force(p, 2, case.support_2_pressure_pa, v, a),
+            ("333", "305", "330"),
+            T + 10.0,
+        ),
     ):
         for ti, f, ad in zip(t, forces, adams, strict=True):
             err = (f - float(ad) * KN) / (float(ad) * KN)
@@ -389,32 +440,25 @@ def validation_rows(scenario_path: Path | None, physics: bool = False) -> list[R
     paper's gives model (and physics) values for that TSR, with ``paper`` null.
     """
     tsr = None
+    case = DriveCase()
     if scenario_path is not None or physics:
         from facesim.cli import default_scenario
         from facesim.scenario import load_scenario
 
         scenario = load_scenario(scenario_path or default_scenario("paper_tsr"))
         tsr = scenario.robots.tsr
+        case = DriveCase.of(scenario)
     params = tsr.model if tsr is not None else TsrParams.paper()
-    is_paper = params == TsrParams.paper() and (tsr is None or _is_paper_drive(tsr.drive))
-    rows = model_rows(params)
+    is_paper = params == TsrParams.paper() and case == DriveCase()
+    rows = model_rows(params, case)
     if physics:
         from facesim.physics.validation import physics_rows
 
-        rows = merge_physics(
-            rows,
-            physics_rows(tsr, PAPER_P_MIN_PA, floor_max_pressure(PAPER_UCS_PA, PAPER_C)),
-            params,
-        )
+        measured = physics_rows(tsr, case.p_min_pa, case.p_max_pa, stroke_m=case.stroke_m)
+        rows = merge_physics(rows, measured, params, case.stable_pressure_pa)
     if not is_paper:
         rows = [replace(r, paper_text=None) for r in rows]
     return rows
-
-
-def _is_paper_drive(drive: object) -> bool:
-    from facesim.scenario.schema import DriveParams
-
-    return drive == DriveParams()
 
 
 #: The Adams breakaway forces of Figs. 12–15 (kN), with the support set at the given pressure.
@@ -426,7 +470,7 @@ BREAKAWAY_CASES = {
 }
 
 
-def breakaway_rows(params: TsrParams) -> list[Row]:
+def breakaway_rows(params: TsrParams, stable_pa: float = STABLE_PA) -> list[Row]:
     """The four breakaway cases: which support the model moves first, and at what force.
 
     The pushed support is set at the case's pressure and the other at 0.2 MPa; the
@@ -435,7 +479,7 @@ def breakaway_rows(params: TsrParams) -> list[Row]:
     rows = []
     for id_, (support, p_mpa, adams) in BREAKAWAY_CASES.items():
         own = breakaway_force(params, support, p_mpa * MPA)
-        other = breakaway_force(params, 3 - support, STABLE_PA)
+        other = breakaway_force(params, 3 - support, stable_pa)
         first = support if own < other else 3 - support
         rows.append(
             _kn(
@@ -451,11 +495,13 @@ def breakaway_rows(params: TsrParams) -> list[Row]:
     return rows
 
 
-def merge_physics(rows: list[Row], physics: list[dict], params: TsrParams) -> list[Row]:
+def merge_physics(
+    rows: list[Row], physics: list[dict], params: TsrParams, stable_pa: float = STABLE_PA
+) -> list[Row]:
     """Put the physics values next to the model's, adding the breakaway rows."""
     by_id = {r["id"]: r for r in physics}
     out = [replace(r, physics=float(by_id[r.id]["physics"])) if r.id in by_id else r for r in rows]
-    for r in breakaway_rows(params):
+    for r in breakaway_rows(params, stable_pa):
         ph = by_id.get(r.id)
         if ph is None:
             raise RuntimeError(f"physics gave no row {r.id}")
