@@ -1,0 +1,125 @@
+"""Per-TSR time series from the step records: cylinder forces, setting pressures, margins.
+
+The step records hold, per task, one force peak, its limit and one friction margin: the
+executor's values (closed form in ``fast`` fidelity, measured by pymunk in ``physics``).
+Between a move's start and end the records hold no force, so the cylinder force along a
+drive is sampled in closed form from the §4.4 drive profile
+(:func:`facesim.model.drive_force` at the profile's speed and acceleration), and so is the
+stationary part's friction margin. The recording labels which is which.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from facesim.model import breakaway_force, drive_force
+from facesim.plan.tasks import TaskKind
+from facesim.scenario import derived
+from facesim.scenario.schema import Scenario
+from facesim.sim import TaskRecord
+
+
+@dataclass(frozen=True)
+class Series:
+    """One scalar series: sample times in s and values (SI)."""
+
+    t_s: np.ndarray
+    value: np.ndarray
+
+
+@dataclass(frozen=True)
+class TsrSeries:
+    """The time series of one TSR (SI units)."""
+
+    force_profile_n: Series  # closed form along each drive; 0 before and after it
+    force_peak_n: Series  # the records' peak, at the start and end of each move
+    force_limit_n: Series  # the records' limit, at the start and end of each move
+    friction_margin: Series  # closed form along each drive, of the stationary part
+    pressure_pa: tuple[Series, Series]  # base setting pressure of support 1 and support 2
+
+
+def _drive_samples(duration_s: float, sample_s: float) -> np.ndarray:
+    """Times from 0 to ``duration_s`` inclusive, about ``sample_s`` apart."""
+    n = max(2, int(np.ceil(duration_s / sample_s)) + 1)
+    return np.linspace(0.0, duration_s, n)
+
+
+def tsr_series(
+    records: list[TaskRecord],
+    scenario: Scenario,
+    tsr_in_group: tuple[int, int],
+    horizon_s: float,
+    sample_s: float,
+) -> TsrSeries:
+    """The series of the TSR ``(section, index in its group)`` over [0, horizon_s].
+
+    Forces are sampled every ``sample_s`` along each drive. At the drive's first and last
+    instants the part starts from and comes to rest (v = 0, f = fs) with the ramp's
+    acceleration, as the executor's breakaway peak assumes.
+    """
+    section, index = tsr_in_group
+    tsr = scenario.robots.tsr
+    model, drive = tsr.model, tsr.drive
+    profile = derived.profile(scenario)
+    setpoints = derived.setpoints_pa(scenario)
+    stable = drive.stable_pressure_pa
+    tau = _drive_samples(profile.duration_s, sample_s)
+    _, v, a = profile(tau)
+    a = a.copy()
+    a[0], a[-1] = profile.accel, -profile.accel
+    moves = sorted(
+        (
+            r
+            for r in records
+            if r.task.kind is TaskKind.ADVANCE and r.task.section == section and r.task.tsr == index
+        ),
+        key=lambda r: r.start_s,
+    )
+    f_t: list[np.ndarray] = []
+    f_v: list[np.ndarray] = []
+    m_t: list[np.ndarray] = []
+    m_v: list[np.ndarray] = []
+    peak_t: list[float] = []
+    peak_v: list[float] = []
+    limit_v: list[float] = []
+    pressure: tuple[list[tuple[float, float]], list[tuple[float, float]]] = (
+        [(0.0, stable)],
+        [(0.0, stable)],
+    )
+    for r in moves:
+        p = r.task.support
+        force = np.asarray(drive_force(model, p, setpoints[p - 1], v, a), dtype=float)
+        holding = float(breakaway_force(model, 3 - p, stable))
+        t = r.start_s + tau
+        f_t.append(np.concatenate([[t[0]], t, [t[-1]]]))
+        f_v.append(np.concatenate([[0.0], force, [0.0]]))
+        m_t.append(t)
+        m_v.append(holding / force - 1.0)
+        end = r.start_s + profile.duration_s
+        peak_t += [r.start_s, end]
+        peak_v += [r.outcome.force_peak_n] * 2
+        limit_v += [r.outcome.force_limit_n] * 2
+        pressure[p - 1].extend(
+            [(r.start_s, stable), (r.start_s, setpoints[p - 1]), (r.end_s, setpoints[p - 1])]
+        )
+        pressure[p - 1].append((r.end_s, stable))
+    for steps in pressure:
+        steps.append((horizon_s, stable))
+    return TsrSeries(
+        force_profile_n=_concat(f_t, f_v),
+        force_peak_n=Series(np.array(peak_t), np.array(peak_v)),
+        force_limit_n=Series(np.array(peak_t), np.array(limit_v)),
+        friction_margin=_concat(m_t, m_v),
+        pressure_pa=tuple(  # type: ignore[arg-type]
+            Series(np.array([s[0] for s in steps]), np.array([s[1] for s in steps]))
+            for steps in pressure
+        ),
+    )
+
+
+def _concat(times: list[np.ndarray], values: list[np.ndarray]) -> Series:
+    if not times:
+        return Series(np.zeros(0), np.zeros(0))
+    return Series(np.concatenate(times), np.concatenate(values))

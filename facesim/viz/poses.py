@@ -1,0 +1,212 @@
+"""Plan-view poses and robot states over a run, rebuilt from its step records (pure numpy).
+
+Positions are exact at task boundaries and interpolated linearly over each move; the
+sample times are every task boundary plus a regular grid of ``sample_s``. States are
+painted from the records' intervals: waiting from ``ready_s`` to ``start_s``, working
+(driving, cutting, bolting) from ``start_s`` to ``end_s − fault_s``, fault for the
+repair time ``fault_s``, which the simulation adds at the end of the task.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import IntEnum
+
+import numpy as np
+
+from facesim.layout import FaceLayout
+from facesim.plan.tasks import TaskKind, cut_order
+from facesim.scenario.schema import Scenario
+from facesim.sim import TaskRecord
+
+
+class State(IntEnum):
+    """What a robot or a moving part is doing; the value is its code on the state plots."""
+
+    SET = 0  # idle: a support set at its stable pressure, a platform parked
+    WAITING = 1  # a task of it is ready but held (a gate or a busy robot)
+    WORKING = 2  # driving, cutting, pushing or bolting
+    FAULT = 3  # under repair after a breakdown
+
+
+@dataclass(frozen=True)
+class FacePoses:
+    """Poses and states at the sample times ``t_s`` (SI units, plan coordinates of the layout).
+
+    x positions are absolute: the layout's start positions plus the advance so far.
+    Arrays are indexed [sample] or [sample, item].
+    """
+
+    t_s: np.ndarray
+    cycle: np.ndarray  # the cycle of the latest cut started by each sample
+    cutter_xy_m: np.ndarray  # [sample, 2]
+    cut_depth_m: np.ndarray  # [sample, section]
+    conveyor_offset_m: np.ndarray  # [sample, section]
+    support_x_m: np.ndarray  # [sample, tsr, support - 1], advance of each part
+    support_state: np.ndarray  # [sample, tsr, support - 1]
+    platform_x_m: np.ndarray  # [sample, section], advance of each platform
+    platform_state: np.ndarray  # [sample, section]
+
+
+def _move_time_s(record: TaskRecord, scenario: Scenario) -> float:
+    """How long the record's part moves: the drive for an advance (its transition or pressure
+    reset follows), the whole task otherwise; the repair time is never motion."""
+    if record.task.kind is TaskKind.ADVANCE:
+        return min(scenario.robots.tsr.drive.duration_s, record.end_s - record.start_s)
+    return record.end_s - record.start_s - record.fault_s
+
+
+def _ramp(t_s: np.ndarray, moves: list[tuple[float, float, float]]) -> np.ndarray:
+    """Cumulative position at ``t_s`` of a part that moves by ``step`` over [start, end] for
+    each ``(start, end, step)`` in time order, linear within a move and at rest between."""
+    if not moves:
+        return np.zeros_like(t_s)
+    knots_t = np.array([[a, max(b, a + 1e-9)] for a, b, _ in moves]).ravel()
+    steps = np.array([s for _, _, s in moves])
+    before = np.concatenate([[0.0], np.cumsum(steps)[:-1]])
+    knots_x = np.column_stack([before, before + steps]).ravel()
+    return np.interp(t_s, knots_t, knots_x, left=0.0)
+
+
+def _paint(t_s: np.ndarray, state: np.ndarray, records: list[TaskRecord]) -> None:
+    """Paint waiting, then working, then fault intervals of ``records`` into ``state``."""
+    for r in records:
+        state[(t_s >= r.ready_s) & (t_s < r.start_s)] = State.WAITING
+    for r in records:
+        state[(t_s >= r.start_s) & (t_s < r.end_s - r.fault_s)] = State.WORKING
+    for r in records:
+        if r.fault_s > 0:
+            state[(t_s >= r.end_s - r.fault_s) & (t_s < r.end_s)] = State.FAULT
+
+
+def sample_times(records: list[TaskRecord], horizon_s: float, sample_s: float) -> np.ndarray:
+    """Every task boundary plus a grid of ``sample_s`` over [0, horizon_s], sorted, unique."""
+    bounds = [t for r in records for t in (r.ready_s, r.start_s, r.end_s)]
+    grid = np.arange(0.0, horizon_s, sample_s)
+    times = np.concatenate([grid, bounds, [horizon_s]])
+    return np.unique(np.round(times[times <= horizon_s], 6))
+
+
+def cycle_at(records: list[TaskRecord], t_s: np.ndarray) -> np.ndarray:
+    """The cycle of the latest cut started by each of ``t_s`` (0 before the first cut)."""
+    cuts = sorted((r.start_s, r.task.cycle) for r in records if r.task.kind is TaskKind.CUT)
+    if not cuts:
+        return np.zeros(np.shape(t_s), dtype=np.int64)
+    starts = np.array([c[0] for c in cuts])
+    cycles = np.array([c[1] for c in cuts], dtype=np.int64)
+    k = np.searchsorted(starts, t_s, side="right") - 1
+    return np.where(k >= 0, cycles[np.maximum(k, 0)], 0)
+
+
+def robot_states(
+    t_s: np.ndarray, records: list[TaskRecord], robots: list[str]
+) -> dict[str, np.ndarray]:
+    """State code of each robot at ``t_s`` from the records of the tasks it takes part in."""
+    mine: dict[str, list[TaskRecord]] = {r: [] for r in robots}
+    for rec in records:
+        for robot in rec.robots:
+            mine.setdefault(robot, []).append(rec)
+    states = {}
+    for robot, recs in mine.items():
+        state = np.full(t_s.shape, State.SET, dtype=np.int8)
+        _paint(t_s, state, recs)
+        states[robot] = state
+    return states
+
+
+def face_poses(
+    records: list[TaskRecord], layout: FaceLayout, scenario: Scenario, t_s: np.ndarray
+) -> FacePoses:
+    """The face's poses and part states at ``t_s``, rebuilt from ``records``."""
+    web = layout.web_depth_m
+    n_sec, n_tsr = layout.n_sections, layout.n_tsrs
+    by_time = sorted(records, key=lambda r: (r.start_s, r.end_s))
+    cuts = [r for r in by_time if r.task.kind is TaskKind.CUT]
+
+    cut_depth = np.zeros((t_s.size, n_sec))
+    conveyor = np.zeros((t_s.size, n_sec))
+    platform_x = np.zeros((t_s.size, n_sec))
+    platform_state = np.full((t_s.size, n_sec), State.SET, dtype=np.int8)
+    for s in range(n_sec):
+        ends = np.array([r.end_s for r in cuts if r.task.section == s])
+        cut_depth[:, s] = web * np.searchsorted(np.sort(ends), t_s, side="right")
+        pushes = [
+            (r.start_s, r.start_s + _move_time_s(r, scenario), _push_step_m(r, scenario))
+            for r in by_time
+            if r.task.kind is TaskKind.PUSH and r.task.section == s
+        ]
+        conveyor[:, s] = _ramp(t_s, pushes)
+        pulls = [r for r in by_time if r.task.kind is TaskKind.PULL and r.task.section == s]
+        platform_x[:, s] = _ramp(
+            t_s, [(r.start_s, r.start_s + _move_time_s(r, scenario), web) for r in pulls]
+        )
+        bolts = [r for r in by_time if r.task.kind is TaskKind.BOLT and r.task.section == s]
+        _paint(t_s, platform_state[:, s], pulls + bolts)
+
+    support_x = np.zeros((t_s.size, n_tsr, 2))
+    support_state = np.full((t_s.size, n_tsr, 2), State.SET, dtype=np.int8)
+    for j in range(n_tsr):
+        s, t_in_group = divmod(j, 2)
+        for p in (1, 2):
+            moves = [
+                r
+                for r in by_time
+                if r.task.kind is TaskKind.ADVANCE
+                and r.task.section == s
+                and r.task.tsr == t_in_group
+                and r.task.support == p
+            ]
+            support_x[:, j, p - 1] = _ramp(
+                t_s, [(r.start_s, r.start_s + _move_time_s(r, scenario), web) for r in moves]
+            )
+            _paint(t_s, support_state[:, j, p - 1], moves)
+
+    return FacePoses(
+        t_s=t_s,
+        cycle=cycle_at(records, t_s),
+        cutter_xy_m=_cutter_xy(t_s, by_time, layout, scenario),
+        cut_depth_m=cut_depth,
+        conveyor_offset_m=conveyor,
+        support_x_m=support_x,
+        support_state=support_state,
+        platform_x_m=platform_x,
+        platform_state=platform_state,
+    )
+
+
+def _push_step_m(record: TaskRecord, scenario: Scenario) -> float:
+    """How far a push record moved its section's conveyor: one pass, or 0 when it stalled."""
+    if record.outcome.stalled:
+        return 0.0
+    return scenario.face.web_depth_m / max(1, scenario.strategy.partial_pushes)
+
+
+def _cutter_xy(
+    t_s: np.ndarray, by_time: list[TaskRecord], layout: FaceLayout, scenario: Scenario
+) -> np.ndarray:
+    """Cutter centre: along y over each cut (end zones included at the face ends) and flit,
+    in x in the middle of the web it cuts."""
+    web, n = layout.web_depth_m, layout.n_sections
+    knots_t: list[float] = [0.0]
+    knots_y: list[float] = [0.0]
+    knots_x: list[float] = [web / 2]
+    for r in by_time:
+        task = r.task
+        if task.kind is TaskKind.CUT:
+            y0 = 0.0 if task.section == 0 else float(layout.section_y_start_m[task.section])
+            y1 = (
+                layout.face_length_m
+                if task.section == n - 1
+                else float(layout.section_y_end_m[task.section])
+            )
+            if cut_order(layout, scenario, task.cycle)[0] != 0:
+                y0, y1 = y1, y0  # a right-to-left pass of the bidirectional strategy
+        elif task.kind is TaskKind.FLIT:
+            y0, y1 = layout.face_length_m, 0.0
+        else:
+            continue
+        x = web * task.cycle + web / 2
+        knots_t += [r.start_s, max(r.end_s - r.fault_s, r.start_s + 1e-9)]
+        knots_y += [y0, y1]
+        knots_x += [x, x]
+    return np.column_stack([np.interp(t_s, knots_t, knots_x), np.interp(t_s, knots_t, knots_y)])
