@@ -6,6 +6,7 @@ writes each one as it arrives, so the workers need no shared file system.
 
 from __future__ import annotations
 
+import logging
 import os
 from collections.abc import Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -68,8 +69,14 @@ def run_dask(
     from dask.distributed import Client, LocalCluster, as_completed
 
     if scheduler is None:
+        # Workers log heartbeat errors while the cluster shuts down; task errors still
+        # reach the caller through future.result().
         cluster = LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.CRITICAL,
         )
         client = Client(cluster)
     else:
