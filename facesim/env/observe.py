@@ -1,0 +1,203 @@
+"""Observation vectors and the global state, as float32 arrays with a fixed layout.
+
+Every agent's observation has the same ``OBS_FIELDS`` layout (so one network can serve
+all agents). Lengths are in m, pressures in MPa, times in h. "Own section" is the
+agent's section: a group's or platform's own, the cutter's current one, the face-end
+section of an end support.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from gymnasium import spaces
+
+from facesim.env.commands import agent_kind
+from facesim.plan.executor import Outcome
+from facesim.plan.tasks import Task, TaskKind, group_id
+from facesim.sim import Simulation, face_advance_m
+
+#: The observation layout, by index.
+OBS_FIELDS: tuple[str, ...] = (
+    "is_cutter",  # 0-3: agent kind, one-hot
+    "is_group",
+    "is_platform",
+    "is_end_support",
+    "position",  # own y over the face length, 0 (left) to 1 (right)
+    "busy",  # 1 while the robot works a task
+    "busy_remaining_h",  # until it is free, h
+    "has_ready_task",  # a task of this agent's has all its predecessors done
+    "ready_task_legal",  # ... and every gate is met: some action is unmasked
+    "ready_task_gated",  # ... but a gate (other than busy) holds it
+    "cut_ahead_of_conveyor_m",  # own section: cut depth - conveyor offset
+    "conveyor_ahead_of_support_1_m",  # conveyor offset - mean support 1 advance
+    "tsr0_support1_lag_m",  # cut depth - advance of each support (open roof behind the cut)
+    "tsr0_support2_lag_m",
+    "tsr1_support1_lag_m",
+    "tsr1_support2_lag_m",
+    "tsr0_support1_pressure_mpa",  # setting (base) pressures
+    "tsr0_support2_pressure_mpa",
+    "tsr1_support1_pressure_mpa",
+    "tsr1_support2_pressure_mpa",
+    "left_cut_rel_m",  # neighbour section's cut depth - own (0 at a face end)
+    "right_cut_rel_m",
+    "left_conveyor_rel_m",  # neighbour's conveyor offset - own
+    "right_conveyor_rel_m",
+    "left_group_busy",
+    "right_group_busy",
+    "next_friction_margin",  # the ready task's predicted margin (holding / needed - 1)
+    "next_force_ratio",  # ... and its peak cylinder force / limit (0: no cylinder)
+    "time_fraction",  # sim time / horizon
+    "face_advance_webs",  # mean support 2 advance / web depth
+    "open_roof_fraction",  # unsupported roof area / the strategy's limit
+    "cycles_done",
+)
+OBS_SIZE = len(OBS_FIELDS)
+#: Margins are clipped to this: "no friction limit" reads as MARGIN_CAP.
+MARGIN_CAP = 10.0
+BOUND = 1.0e4
+
+
+def obs_space() -> spaces.Box:
+    """The Box of one agent's observation vector."""
+    return spaces.Box(-BOUND, BOUND, (OBS_SIZE,), np.float32)
+
+
+class Observer:
+    """Builds every agent's observation and the global state from a Simulation."""
+
+    def __init__(self, sim: Simulation, agents: list[str], horizon_s: float) -> None:
+        lay = sim.layout
+        self.sim = sim
+        self.agents = agents
+        self.horizon_s = horizon_s
+        self.n = lay.n_sections
+        self.web_m = lay.web_depth_m
+        self.face_m = lay.face_length_m
+        self.limit_m2 = sim.scenario.strategy.max_unsupported_length_m * self.web_m
+        self.kinds = [agent_kind(a) for a in agents]
+        self.fixed = np.zeros((len(agents), OBS_SIZE), np.float32)
+        self.sections = np.zeros(len(agents), np.intp)
+        kind_col = {"cutter": 0, "group": 1, "platform": 2, "end_support": 3}
+        for i, (agent, kind) in enumerate(zip(agents, self.kinds, strict=True)):
+            self.fixed[i, kind_col[kind]] = 1.0
+            if kind in ("group", "platform"):
+                self.sections[i] = int(agent.rsplit("_", 1)[1])
+            elif agent == "end_support_right":
+                self.sections[i] = self.n - 1
+        centre = lay.section_y_centre_m / self.face_m
+        self.fixed[:, 4] = centre[self.sections]
+        self.fixed[agents.index("end_support_left"), 4] = 0.0
+        self.fixed[agents.index("end_support_right"), 4] = 1.0
+        self.cutter_row = agents.index("cutter")
+        self.pull = sim.predictor.pull_outcome()
+        self.push: Outcome | None = None
+        self.group_rows = [agents.index(group_id(s)) for s in range(self.n)]
+
+    def _outcome(self, task: Task) -> Outcome | None:
+        sim = self.sim
+        if task.kind is TaskKind.ADVANCE:
+            tsr = sim.layout.tsrs_of_section(task.section)[task.tsr]
+            moving = task.support
+            stationary_pa = sim.state.setting_pressure_pa[tsr][2 - moving]
+            return sim.predictor.advance_at(moving, sim.setpoints_pa[moving - 1], stationary_pa)
+        if task.kind is TaskKind.PUSH:
+            if self.push is None:
+                self.push = sim.predictor.push_outcome(task, sim.state)
+            return self.push
+        if task.kind is TaskKind.PULL:
+            return self.pull
+        return None
+
+    def observations(self, ready: list[tuple[Task, str | None] | None]) -> np.ndarray:
+        """The (n_agents, OBS_SIZE) observation matrix; ``ready[i]`` is agent i's first
+        ready task and its gate reason (None when met), or None."""
+        sim = self.sim
+        st = sim.state
+        t = sim.t
+        obs = self.fixed.copy()
+        cut = np.asarray(st.cut_depth_m)
+        conv = np.asarray(st.conveyor_offset_m)
+        sup = np.asarray(st.support_x_m).reshape(self.n, 4)
+        press = np.asarray(st.setting_pressure_pa).reshape(self.n, 4) / 1e6
+        busy_left = np.array([sim.busy_until[a] - t for a in self.agents])
+        group_busy = (busy_left[self.group_rows] > 1e-9).astype(np.float32)
+        cutter_section = (
+            st.cutter_section
+            if st.cutter_section >= 0
+            else min(int(st.cutter_y_m // sim.layout.section_width_m), self.n - 1)
+        )
+        sections = self.sections.copy()
+        sections[self.cutter_row] = cutter_section
+        obs[self.cutter_row, 4] = st.cutter_y_m / self.face_m
+        obs[:, 5] = busy_left > 1e-9
+        obs[:, 6] = np.clip(busy_left / 3600.0, 0.0, BOUND)
+        for i, entry in enumerate(ready):
+            if entry is None:
+                obs[i, 26] = MARGIN_CAP
+                continue
+            task, reason = entry
+            obs[i, 7] = 1.0
+            obs[i, 8] = reason is None
+            obs[i, 9] = reason is not None and not reason.startswith("busy:")
+            outcome = self._outcome(task)
+            if outcome is None:
+                obs[i, 26] = MARGIN_CAP
+            else:
+                obs[i, 26] = min(outcome.friction_margin, MARGIN_CAP)
+                if math.isfinite(outcome.force_limit_n):
+                    obs[i, 27] = outcome.force_peak_n / outcome.force_limit_n
+        c = cut[sections]
+        obs[:, 10] = c - conv[sections]
+        obs[:, 11] = conv[sections] - sup[sections][:, [0, 2]].mean(axis=1)
+        obs[:, 12:16] = c[:, None] - sup[sections]
+        obs[:, 16:20] = press[sections]
+        left = np.maximum(sections - 1, 0)
+        right = np.minimum(sections + 1, self.n - 1)
+        obs[:, 20] = cut[left] - c
+        obs[:, 21] = cut[right] - c
+        obs[:, 22] = conv[left] - conv[sections]
+        obs[:, 23] = conv[right] - conv[sections]
+        obs[:, 24] = np.where(sections > 0, group_busy[left], 0.0)
+        obs[:, 25] = np.where(sections < self.n - 1, group_busy[right], 0.0)
+        obs[:, 28:32] = self._progress()
+        return np.clip(obs, -BOUND, BOUND)
+
+    def _progress(self) -> np.ndarray:
+        sim = self.sim
+        return np.array(
+            [
+                sim.t / self.horizon_s,
+                face_advance_m(sim) / self.web_m,
+                sim.exposure.area_m2 / self.limit_m2,
+                len(sim.cycle_end_s),
+            ],
+            np.float32,
+        )
+
+    def state_size(self) -> int:
+        """Length of the global state vector."""
+        return 10 * self.n + len(self.agents) + 2 + 4
+
+    def state(self) -> np.ndarray:
+        """The global state: per section (cut depth, conveyor offset, then the four
+        supports' lag behind the cut, all relative to the face advance, in m), then
+        pressures in MPa per section (four), each robot's remaining busy time (h, in
+        agent order), the cutter's y over the face length and section being cut (-1 for
+        none), then the four progress fields of the observation."""
+        sim = self.sim
+        st = sim.state
+        adv = face_advance_m(sim)
+        cut = np.asarray(st.cut_depth_m)
+        sup = np.asarray(st.support_x_m).reshape(self.n, 4)
+        parts = [
+            cut - adv,
+            np.asarray(st.conveyor_offset_m) - adv,
+            (cut[:, None] - sup).ravel(),
+            (np.asarray(st.setting_pressure_pa) / 1e6).ravel(),
+            np.array([max(sim.busy_until[a] - sim.t, 0.0) / 3600.0 for a in self.agents]),
+            np.array([st.cutter_y_m / self.face_m, st.cutter_section]),
+            self._progress(),
+        ]
+        return np.clip(np.concatenate(parts), -BOUND, BOUND).astype(np.float32)
