@@ -594,6 +594,9 @@ def write_recording(
     target.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".rrd", dir=target.parent)
     os.close(fd)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes it private; a recording is a normal file
     sc = result.scenario
     rec = rr.RecordingStream(
         APPLICATION_ID,

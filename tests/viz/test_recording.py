@@ -1,0 +1,159 @@
+"""The Rerun recording, read back offline from the .rrd with the SDK and the rrd CLI."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from rerun.chunk import RrdReader
+
+from facesim.api import simulate
+from facesim.errors import UserInputError
+from facesim.plan.tasks import TaskKind
+from facesim.scenario import load_scenario
+from facesim.viz import RecordingOptions, write_recording
+from facesim.viz.poses import face_poses, sample_times
+
+SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
+PAPER_PLATEAU_PUSH_KN = 399.6  # MODEL.md §4.4: support 1 at P12d = 0.1 MPa, cruising
+PAPER_BREAKAWAY_PUSH_KN = 427.0  # MODEL.md §4.4: the same drive from rest
+
+
+@pytest.fixture(scope="module")
+def run():  # noqa: ANN201
+    """One hour of face_30m (the paper's TSR, P12d = 0.1 MPa) in fast fidelity."""
+    return simulate(load_scenario(SCENARIOS / "face_30m.toml"), hours=1.0, fidelity="fast")
+
+
+@pytest.fixture(scope="module")
+def rrd(run, tmp_path_factory) -> Path:  # noqa: ANN001
+    return write_recording(run, tmp_path_factory.mktemp("rrd") / "shift.rrd")
+
+
+@pytest.fixture(scope="module")
+def chunks(rrd: Path) -> dict[str, list]:
+    by_path: dict[str, list] = {}
+    for chunk in RrdReader(rrd).stream():
+        by_path.setdefault(chunk.entity_path, []).append(chunk)
+    return by_path
+
+
+def _column(chunks: list, name: str) -> list:
+    values = []
+    for chunk in chunks:
+        batch = chunk.to_record_batch()
+        if name in batch.schema.names:
+            values += batch.column(name).to_pylist()
+    return values
+
+
+def _scalars(chunks: list) -> tuple[np.ndarray, np.ndarray]:
+    """Times in s and values of a scalar entity's temporal chunks."""
+    t = np.array([d.total_seconds() for d in _column(chunks, "sim_time")])
+    v = np.array([x[0] for x in _column(chunks, "Scalars:scalars")])
+    order = np.argsort(t, kind="stable")
+    return t[order], v[order]
+
+
+def test_entity_paths_and_timelines(chunks: dict[str, list], run) -> None:  # noqa: ANN001
+    n_tsrs = run.simulation.layout.n_tsrs
+    n_sections = run.simulation.layout.n_sections
+    expected = {
+        "/face/roadways",
+        "/face/sections",
+        "/face/wall",
+        "/face/cutter",
+        "/face/conveyor",
+        "/face/roof/unsupported",
+        "/roof/unsupported_area_m2",
+        "/robots/cutter",
+        "/events",
+        "/kpis",
+        "/about",
+        "/tasks/c0",
+    }
+    expected |= {f"/face/tsr/{j}/support_{p}" for j in range(n_tsrs) for p in (1, 2)}
+    expected |= {f"/face/platform/{s}" for s in range(n_sections)}
+    expected |= {f"/tsr/{j}/force_kn/drive_profile" for j in range(n_tsrs)}
+    expected |= {f"/tsr/{j}/pressure_mpa/p_max" for j in range(n_tsrs)}
+    assert expected <= set(chunks)
+    for path in ("/face/conveyor", "/tsr/0/force_kn/drive_profile", "/robots/cutter"):
+        temporal = [c for c in chunks[path] if not c.is_static]
+        assert temporal and all({"sim_time", "cycle"} <= set(c.timeline_names) for c in temporal)
+    for path in ("/face/roadways", "/face/sections", "/about"):
+        assert all(c.is_static for c in chunks[path])
+
+
+def test_paper_plateau_push_force_is_in_the_recording(chunks: dict[str, list], run) -> None:  # noqa: ANN001
+    t, force_kn = _scalars(chunks["/tsr/0/force_kn/drive_profile"])
+    push = next(
+        r
+        for r in run.records
+        if r.task.kind is TaskKind.ADVANCE and r.task.support == 1 and r.task.section == 0
+    )
+    drive = run.scenario.robots.tsr.drive
+    cruise = (t > push.start_s + drive.ramp_s) & (
+        t < push.start_s + drive.duration_s - drive.ramp_s
+    )
+    assert cruise.sum() >= 20
+    assert np.allclose(force_kn[cruise], PAPER_PLATEAU_PUSH_KN, rtol=1e-3)
+    at_start = force_kn[(t == push.start_s)]
+    assert at_start.max() == pytest.approx(PAPER_BREAKAWAY_PUSH_KN, rel=1e-3)
+    _, peaks = _scalars(chunks["/tsr/0/force_kn/record_peak"])
+    assert peaks[0] == pytest.approx(push.outcome.force_peak_n / 1e3)
+
+
+def test_pressures_and_limits(chunks: dict[str, list], run) -> None:  # noqa: ANN001
+    _, p1 = _scalars(chunks["/tsr/0/pressure_mpa/support_1"])
+    assert set(np.round(p1, 6)) == {0.2, 0.1}  # stable 0.2 MPa, P12d 0.1 MPa while it moves
+    _, p_max = _scalars(chunks["/tsr/0/pressure_mpa/p_max"])
+    assert p_max == pytest.approx([run.simulation.p_max_pa / 1e6] * 2)
+    _, limit = _scalars(chunks["/tsr/0/force_kn/limit"])
+    thrust = run.scenario.robots.tsr.thrust_limit_n / 1e3
+    assert limit.max() == pytest.approx(thrust)
+
+
+def test_drawn_unsupported_roof_matches_the_exposure_track(run) -> None:  # noqa: ANN001
+    sim = run.simulation
+    t = sample_times(run.records, sim.t, 10.0)
+    poses = face_poses(run.records, sim.layout, run.scenario, t)
+    lay = sim.layout
+    open_m = poses.cut_depth_m[-1, lay.tsr_section] - poses.support_x_m[-1, :, 0]
+    drawn = float(np.sum(np.clip(open_m, 0, None)) * lay.tsr_width_m)
+    assert drawn == pytest.approx(sim.exposure.area_m2)
+    assert poses.cut_depth_m[-1].max() == pytest.approx(
+        lay.web_depth_m * sum(r.task.kind is TaskKind.CUT for r in run.records) / lay.n_sections,
+        abs=lay.web_depth_m,
+    )
+
+
+def test_task_states_and_events(chunks: dict[str, list], run) -> None:  # noqa: ANN001
+    states = _column(chunks["/robots/cutter"], "StateChange:state")
+    first_cut = min(r.start_s for r in run.records if r.robots == ("cutter",))
+    assert first_cut == 0.0 and states[0] == ["working"]  # the cutter sumps in at once
+    assert ["idle"] in states and ["waiting"] not in states[:1]
+    texts = [x[0] for x in _column(chunks["/events"], "TextLog:text")]
+    refusals = [e for e in run.events if e.text.startswith("gate refused")]
+    assert sum("gate refused" in x for x in texts) == len(refusals) > 0
+    kpi_text = _column(chunks["/kpis"], "TextDocument:text")[0][0]
+    assert f"| cycles | {run.kpis['cycles']} |" in kpi_text
+
+
+def test_rrd_verify_passes(rrd: Path) -> None:
+    rerun = shutil.which("rerun", path=str(Path(sys.executable).parent))
+    cmd = [rerun] if rerun else [sys.executable, "-m", "rerun"]
+    proc = subprocess.run([*cmd, "rrd", "verify", str(rrd)], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+
+
+def test_write_is_atomic_and_bad_options_are_user_errors(run, tmp_path: Path) -> None:  # noqa: ANN001
+    with pytest.raises(UserInputError, match="sample_s"):
+        RecordingOptions(sample_s=0.0)
+    with pytest.raises(UserInputError):
+        write_recording(run, tmp_path)
+    written = write_recording(run, tmp_path / "a" / "b.rrd", options=RecordingOptions(60.0, 5.0))
+    assert written.is_file() and [p.name for p in written.parent.iterdir()] == ["b.rrd"]
