@@ -423,16 +423,14 @@ class _Writer:
                 {t for r in done.values() for t in (r.ready_s, r.start_s, r.end_s - r.fault_s)}
                 | {r.end_s for r in done.values()}
             )
-            colours = [
-                [TASK_COLOURS[_task_state(done.get(tk), t)] for tk in tasks] for t in changes
-            ]
             times = np.array(changes)
+            colours = _task_colours(tasks, done, times)
             self.rec.send_columns(
                 path,
                 indexes=self._index(times),
-                columns=rr.GraphNodes.columns(
-                    colors=np.array(colours, dtype=np.uint8).reshape(-1, 4)
-                ).partition([len(tasks)] * len(changes)),
+                columns=rr.GraphNodes.columns(colors=colours.reshape(-1, 4)).partition(
+                    [len(tasks)] * len(changes)
+                ),
             )
             if len(done) == len(tasks):
                 last = max(r.end_s for r in done.values())
@@ -509,17 +507,24 @@ def _graph_position(task: Task, rank: int, cycle: int) -> tuple[float, float]:
     return 120.0 * rank, 60.0 * chain + 2400.0 * cycle
 
 
-def _task_state(record: Any, t_s: float) -> str:
-    """A task's state at ``t_s`` from its record (None: not recorded, so pending)."""
-    if record is None or t_s < record.ready_s:
-        return "pending"
-    if t_s < record.start_s:
-        return "waiting"
-    if t_s < record.end_s - record.fault_s:
-        return "running"
-    if t_s < record.end_s:
-        return "fault"
-    return "done"
+def _task_colours(tasks: list[Task], done: dict[Task, Any], t_s: np.ndarray) -> np.ndarray:
+    """RGBA [time, task] of each task's state at ``t_s``: pending until ready (and for tasks
+    without a record), then waiting, running, fault (the repair) and done."""
+    never = np.inf
+    bounds = np.array(
+        [
+            (r.ready_s, r.start_s, r.end_s - r.fault_s, r.end_s)
+            if (r := done.get(tk)) is not None
+            else (never,) * 4
+            for tk in tasks
+        ]
+    )
+    stage = (t_s[:, None, None] >= bounds[None, :, :]).sum(axis=2)
+    palette = np.array(
+        [TASK_COLOURS[k] for k in ("pending", "waiting", "running", "fault", "done")],
+        dtype=np.uint8,
+    )
+    return palette[stage]
 
 
 def kpi_markdown(kpis: dict[str, Any]) -> str:
