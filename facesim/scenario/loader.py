@@ -26,17 +26,19 @@ import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, get_type_hints
+from typing import Any, get_args, get_origin, get_type_hints
 
 from facesim.errors import ScenarioError
 from facesim.model import TsrParams, roof_pressure
 from facesim.scenario import derived
 from facesim.scenario.schema import (
+    FAULT_KINDS,
     ConveyorParams,
     CutterParams,
     DriveParams,
     EndSupportParams,
     FaceParams,
+    FaultSpec,
     FloorRock,
     PlatformParams,
     RewardWeights,
@@ -49,6 +51,7 @@ from facesim.scenario.schema import (
 )
 
 FACE_LENGTH_RANGE_M = (15.0, 40.0)  # issue 4: the short-wall faces facesim is built for
+MAX_ARRAY_ITEMS = 1_000  # [[faults]] entries
 MAX_FILE_BYTES = 1_000_000  # a scenario is a few kB; refuse anything absurd before parsing
 DAY_S = 86_400.0
 
@@ -184,6 +187,8 @@ _CHOICES: dict[tuple[type, str], tuple[str, ...]] = {
     (DriveParams, "setpoint_rule"): ("paper", "balanced"),
     (StrategyParams, "name"): ("paper", "pipelined", "bidirectional"),
     (RunParams, "fidelity"): ("physics", "fast"),
+    (FaultSpec, "kind"): FAULT_KINDS,
+    (FaultSpec, "trigger"): ("time", "random"),
 }
 
 # Tables whose one dataclass field is spread over the table's own keys.
@@ -275,6 +280,13 @@ def _build(cls: type, table: Any, path: str) -> Any:
 def _read_value(hint: Any, value: Any, path: str, owner: type, name: str) -> Any:
     if dataclasses.is_dataclass(hint):
         return _build_checked(hint, value, path)
+    if get_origin(hint) is tuple:  # an array of tables, such as [[faults]]
+        item = get_args(hint)[0]
+        if not isinstance(value, list | tuple):
+            raise ScenarioError(path, f"expected an array of tables, got {_show(value)}")
+        if len(value) > MAX_ARRAY_ITEMS:
+            raise ScenarioError(path, f"expected at most {MAX_ARRAY_ITEMS} entries")
+        return tuple(_build_checked(item, v, f"{path}[{i}]") for i, v in enumerate(value))
     return _read_scalar(hint, value, path, owner, name)
 
 
@@ -295,6 +307,29 @@ def _build_checked(cls: type, table: Any, path: str) -> Any:
 
 def _mpa(pressure_pa: float) -> str:
     return f"{pressure_pa / 1e6:.4g} MPa"
+
+
+def _check_faults(scenario: Scenario) -> None:
+    """Each fault must name a section, robot or pan joint that exists on this face."""
+    from facesim.layout import FaceLayout
+    from facesim.plan.tasks import robot_ids
+
+    if not scenario.faults:
+        return
+    layout = FaceLayout.from_scenario(scenario)
+    robots = robot_ids(layout)
+    for i, fault in enumerate(scenario.faults):
+        path = f"faults[{i}]"
+        if fault.section >= layout.n_sections:
+            raise ScenarioError(
+                f"{path}.section",
+                f"expected a section in 0..{layout.n_sections - 1}, got {fault.section}",
+            )
+        if fault.kind == "breakdown" and fault.robot not in robots:
+            raise ScenarioError(
+                f"{path}.robot",
+                f"expected a robot id such as {', '.join(robots[:3])}, got {_show(fault.robot)}",
+            )
 
 
 def _check_feasible(scenario: Scenario) -> None:
@@ -434,6 +469,7 @@ def scenario_from_dict(table: Mapping[str, Any], name: str = "scenario") -> Scen
     full = {"name": name, **table}
     scenario = _build_checked(Scenario, full, "")
     _check_feasible(scenario)
+    _check_faults(scenario)
     _warn(scenario)
     return scenario
 
@@ -479,6 +515,8 @@ def _to_table(obj: Any) -> dict[str, Any]:
             table.update(_to_table(value))
         elif dataclasses.is_dataclass(value):
             table[f.name] = _to_table(value)
+        elif isinstance(value, tuple):
+            table[f.name] = [_to_table(v) for v in value]
         else:
             table[f.name] = value
     return table

@@ -184,6 +184,34 @@ class RewardWeights:
     fault: float = -1.0  # per fault event
 
 
+FAULT_KINDS = ("leak", "stall", "wet_floor", "soft_floor", "breakdown", "pan_joint")
+
+
+@dataclass(frozen=True)
+class FaultSpec:
+    """One fault of a ``[[faults]]`` entry: what fails, where, and when.
+
+    ``trigger = "time"`` fires at ``at_h``; ``"random"`` fires after an exponential time
+    of mean ``mtbf_h``, drawn from the run's seed. Where: ``section`` and ``tsr`` (0 or 1
+    within the section's group) and ``support`` for TSR faults; ``section`` for floor,
+    platform and pan-joint faults; ``robot`` for a breakdown. All defaults are assumed.
+    """
+
+    kind: str = "leak"  # one of FAULT_KINDS
+    trigger: str = "time"  # "time" or "random"
+    at_h: float = 1.0  # when, for trigger "time"
+    mtbf_h: float = 8.0  # mean time to the fault, for trigger "random"
+    section: int = 0
+    tsr: int = 0
+    support: int = 2
+    robot: str = "cutter"  # breakdown: a robot id such as cutter, group_3, platform_1
+    leak_rate_pa_per_s: float = 200.0  # leak: base pressure lost per second
+    force_factor: float = 0.5  # stall: fraction of the cylinder's force that remains
+    friction_factor: float = 0.8  # wet floor: fs and fd are scaled by it
+    p_max_factor: float = 0.8  # soft floor: p_max is scaled by it
+    mttr_h: float = 0.5  # repair time: hose, cylinder, robot or pan joint
+
+
 @dataclass(frozen=True)
 class Scenario:
     """A whole scenario file."""
@@ -195,6 +223,7 @@ class Scenario:
     run: RunParams = field(default_factory=RunParams)
     delays: DelaysParams = field(default_factory=DelaysParams)
     reward: RewardWeights = field(default_factory=RewardWeights)
+    faults: tuple[FaultSpec, ...] = ()
 
     def with_overrides(self, overrides: Mapping[str, Any]) -> Scenario:
         """A copy with dotted-path overrides (``{"face.length_m": 20}``), validated like a file."""
