@@ -37,6 +37,11 @@ class PlanView:
     def _cols(self, y0_m: float, y1_m: float) -> slice:
         return slice(int(round(y0_m * self.px_per_m_y)), int(round(y1_m * self.px_per_m_y)))
 
+    def _tsr_cols(self, tsr: int) -> slice:
+        y = self.sim.layout.tsr_y_m[tsr]
+        half = 0.45 * self.sim.layout.tsr_width_m
+        return self._cols(y - half, y + half)
+
     def _rows(self, top_m: float, x0_m: float, x1_m: float) -> slice:
         """Rows of x in [x0, x1] (m) when the image's top edge is at x = top."""
         r0 = int(round((top_m - x1_m) * self.px_per_m_x))
@@ -58,25 +63,24 @@ class PlanView:
             y0, y1 = lay.section_y_start_m[s], lay.section_y_end_m[s]
             cut = st.cut_depth_m[s]
             img[self._rows(top, top - VIEW_DEPTH_M, cut), self._cols(y0, y1)] = CUT_FLOOR
+            tsrs = lay.tsrs_of_section(s)
+            for tsr in tsrs:  # cut roof not yet under support 1, beneath the conveyor
+                s1 = st.support_x_m[tsr][0]
+                if cut > s1 + 1e-9:
+                    img[self._rows(top, s1, cut), self._tsr_cols(tsr)] = OPEN_ROOF
             conv_x = lay.conveyor_x_m + st.conveyor_offset_m[s]
             half = lay.pan_width_m / 2
             img[self._rows(top, conv_x - half, conv_x + half), self._cols(y0, y1)] = CONVEYOR
-            for tsr in lay.tsrs_of_section(s):
-                ty = lay.tsr_y_m[tsr]
-                cols = self._cols(ty - 0.45 * lay.tsr_width_m, ty + 0.45 * lay.tsr_width_m)
+            for tsr in tsrs:
                 s1, s2 = st.support_x_m[tsr]
-                front = lay.support_1_x_m + lay.support_1_base_length_m / 2 + s1
-                if cut > s1 + 1e-9:  # cut roof not yet under support 1
-                    img[self._rows(top, front + lay.pan_width_m, front + cut - s1), cols] = (
-                        OPEN_ROOF
-                    )
                 for support, x0, length, colour in (
                     (1, lay.support_1_x_m + s1, lay.support_1_base_length_m, SUPPORT_1),
                     (2, lay.support_2_x_m + s2, lay.support_2_base_length_m, SUPPORT_2),
                 ):
                     shade = MOVING if (tsr, support) in moving else colour
-                    img[self._rows(top, x0 - length / 2, x0 + length / 2), cols] = shade
-            plat_x = lay.platform_x_m + min(st.support_x_m[t][1] for t in lay.tsrs_of_section(s))
+                    rows = self._rows(top, x0 - length / 2, x0 + length / 2)
+                    img[rows, self._tsr_cols(tsr)] = shade
+            plat_x = lay.platform_x_m + min(st.support_x_m[t][1] for t in tsrs)
             rows = self._rows(top, plat_x - lay.platform_length_m / 2, plat_x)
             img[rows, self._cols(y0 + 0.3, y1 - 0.3)] = PLATFORM
         adv = face_advance_m(sim)
