@@ -19,6 +19,14 @@ SECONDS = 3.0
 TARGET_RATIO = 50.0
 
 
+def _masked_random(observations: dict[str, Any], rng: np.random.Generator) -> dict[str, int]:
+    """A uniformly random legal action per agent, drawn for all agents at once."""
+    agents = list(observations)
+    masks = np.stack([observations[a]["action_mask"] for a in agents])
+    picks = np.argmax(masks * rng.random(masks.shape), axis=1)
+    return dict(zip(agents, picks.tolist(), strict=True))
+
+
 def _steps_per_s(env: Any, masked: bool, seconds: float = SECONDS) -> float:
     """Steps per second of a parallel env under a random (masked) policy."""
     rng = np.random.default_rng(0)
@@ -29,9 +37,7 @@ def _steps_per_s(env: Any, masked: bool, seconds: float = SECONDS) -> float:
     start = time.perf_counter()
     while time.perf_counter() - start < seconds:
         if masked:
-            actions = {
-                a: env.action_space(a).sample(observations[a]["action_mask"]) for a in env.agents
-            }
+            actions = _masked_random(observations, rng)
         else:
             actions = {a: env.action_space(a).sample() for a in env.agents}
         observations, *_ = env.step(actions)

@@ -68,6 +68,8 @@ class Observer:
     """Builds every agent's observation and the global state from a Simulation."""
 
     def __init__(self, sim: Simulation, agents: list[str], horizon_s: float) -> None:
+        if list(sim.busy_until) != agents:  # busy times are read in the robots' order
+            raise ValueError("agents: expected the simulation's robots, in its order")
         lay = sim.layout
         self.sim = sim
         self.agents = agents
@@ -121,7 +123,7 @@ class Observer:
         conv = np.asarray(st.conveyor_offset_m)
         sup = np.asarray(st.support_x_m).reshape(self.n, 4)
         press = np.asarray(st.setting_pressure_pa).reshape(self.n, 4) / 1e6
-        busy_left = np.array([sim.busy_until[a] - t for a in self.agents])
+        busy_left = np.fromiter(sim.busy_until.values(), float, len(self.agents)) - t
         group_busy = (busy_left[self.group_rows] > 1e-9).astype(np.float32)
         cutter_section = (
             st.cutter_section
@@ -149,16 +151,18 @@ class Observer:
                 if math.isfinite(outcome.force_limit_n):
                     obs[i, 27] = outcome.force_peak_n / outcome.force_limit_n
         c = cut[sections]
-        obs[:, 10] = c - conv[sections]
-        obs[:, 11] = conv[sections] - sup[sections][:, [0, 2]].mean(axis=1)
-        obs[:, 12:16] = c[:, None] - sup[sections]
+        own_conv = conv[sections]
+        own_sup = sup[sections]
+        obs[:, 10] = c - own_conv
+        obs[:, 11] = own_conv - 0.5 * (own_sup[:, 0] + own_sup[:, 2])
+        obs[:, 12:16] = c[:, None] - own_sup
         obs[:, 16:20] = press[sections]
         left = np.maximum(sections - 1, 0)
         right = np.minimum(sections + 1, self.n - 1)
         obs[:, 20] = cut[left] - c
         obs[:, 21] = cut[right] - c
-        obs[:, 22] = conv[left] - conv[sections]
-        obs[:, 23] = conv[right] - conv[sections]
+        obs[:, 22] = conv[left] - own_conv
+        obs[:, 23] = conv[right] - own_conv
         obs[:, 24] = np.where(sections > 0, group_busy[left], 0.0)
         obs[:, 25] = np.where(sections < self.n - 1, group_busy[right], 0.0)
         obs[:, 28:32] = self._progress()
