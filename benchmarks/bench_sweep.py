@@ -2,7 +2,8 @@
 
 Each case runs the same 8 h fast-fidelity sweep (face lengths × strategies × seeds,
 random delays on) into a fresh results directory; the time includes starting the
-pool or cluster, so enough runs are used to amortise it. Target: 2 workers ≥ 1.8×.
+pool or cluster, so enough runs are used to amortise it; each case keeps its
+fastest of REPEATS interleaved repeats. Target: 2 workers ≥ 1.8×.
 """
 
 from __future__ import annotations
@@ -18,6 +19,8 @@ SCENARIO = Path(__file__).resolve().parent.parent / "scenarios" / "face_30m.toml
 AXES = ("face.length_m=15:40:5", "strategy.name=paper,pipelined", "delays.enabled=true")
 SEEDS = 16  # 6 lengths × 2 strategies × 16 seeds = 192 runs of 8 h
 TARGET_SPEEDUP = 1.8
+#: Each case runs this many times, interleaved, and keeps its fastest: the machine is shared.
+REPEATS = 2
 
 
 def timed_sweep(engine: str, workers: int) -> tuple[int, float]:
@@ -43,7 +46,11 @@ def timed_sweep(engine: str, workers: int) -> tuple[int, float]:
 def main() -> None:
     """Print runs per minute per case, the 2-vs-1 speed-up and Dask's overhead."""
     cases = [("local", 1), ("local", 2), ("dask", 2)]
-    results = {case: timed_sweep(*case) for case in cases}
+    results: dict[tuple[str, int], tuple[int, float]] = {}
+    for _ in range(REPEATS):
+        for case in cases:
+            runs, wall = timed_sweep(*case)
+            results[case] = min(results.get(case, (runs, wall)), (runs, wall), key=lambda r: r[1])
     print(f"{'engine':<8}{'workers':>8}{'runs':>6}{'wall s':>9}{'runs/min':>10}")
     for (engine, workers), (runs, wall) in results.items():
         print(f"{engine:<8}{workers:>8}{runs:>6}{wall:>9.2f}{60 * runs / wall:>10.0f}")
