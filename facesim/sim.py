@@ -10,6 +10,7 @@ from __future__ import annotations
 import functools
 import heapq
 import itertools
+import os
 from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -17,6 +18,7 @@ from dataclasses import dataclass, field
 import networkx as nx
 import numpy as np
 
+from facesim.faults import FaultManager
 from facesim.layout import FaceLayout, sbend_min_length_m
 from facesim.model import pressure_window
 from facesim.plan.executor import Executor, FaceState, FastExecutor, Outcome
@@ -96,7 +98,11 @@ class Simulation:
     """The face, its task graph and its clock."""
 
     def __init__(
-        self, scenario: Scenario, executor: Executor | None = None, seed: int | None = None
+        self,
+        scenario: Scenario,
+        executor: Executor | None = None,
+        seed: int | None = None,
+        debug: bool | None = None,
     ) -> None:
         self.scenario = scenario
         self.layout = FaceLayout.from_scenario(scenario)
@@ -119,7 +125,17 @@ class Simulation:
             cutter_y_m=0.0,
             cutter_section=-1,
             first_cut_of_pass=True,
+            cylinder_factor=[1.0] * n_tsr,
+            friction_factor=[1.0] * lay.n_sections,
+            pan_joint_ok=[True] * lay.n_sections,
         )
+        # What the gates believe, per section; faults and their detection change these.
+        self.setpoints_by_section = [(p12, p22)] * lay.n_sections
+        self.stable_by_section = [self.stable_pa] * lay.n_sections
+        self.p_max_by_section = [self.p_max_pa] * lay.n_sections
+        self.believed_friction = [1.0] * lay.n_sections
+        self.halted_sections: set[int] = set()
+        self.debug = debug if debug is not None else bool(os.environ.get("FACESIM_DEBUG"))
         self.robots = robot_ids(lay)
         self.busy_until = dict.fromkeys(self.robots, 0.0)
         self.busy_s = dict.fromkeys(self.robots, 0.0)
@@ -134,12 +150,14 @@ class Simulation:
         self.cycle_end_s: list[float] = []
         self.released_cycles = 0
         self._remaining: Counter[int] = Counter()
-        self._heap: list[tuple[float, int, Task]] = []
+        self._heap: list[tuple[float, int, Task | Callable[[], None]]] = []
+        self._task_end: dict[Task, float] = {}
         self._waited: dict[Task, str] = {}
         self._counter = itertools.count()
         self.exposure = ExposureTrack(lay.tsr_width_m * scenario.face.web_depth_m)
         self._web = scenario.face.web_depth_m
         self._sbend_cache: dict[float, float] = {}
+        self.faults = FaultManager(self)
         self._release_cycle()
 
     # -- task graph ---------------------------------------------------------------
@@ -200,9 +218,9 @@ class Simulation:
             return self._gate_sbend(task)
         if kind is TaskKind.ADVANCE:
             return self._gate_advance(task)
-        if kind is TaskKind.PULL and self.predictor.pull_outcome().friction_margin < (
-            MIN_FRICTION_MARGIN
-        ):
+        if kind is TaskKind.PULL and self.predictor.pull_outcome(
+            self.believed_friction[task.section]
+        ).friction_margin < (MIN_FRICTION_MARGIN):
             return "platform_pull_exceeds_group_friction"
         return None
 
@@ -254,13 +272,19 @@ class Simulation:
     def _gate_advance(self, task: Task) -> str | None:
         if self.state.cutter_section == task.section:
             return "section_being_cut"
-        tsr = self.layout.tsrs_of_section(task.section)[task.tsr]
+        s = task.section
+        if s in self.halted_sections:
+            return "no_pressure_window_on_soft_floor"
+        tsr = self.layout.tsrs_of_section(s)[task.tsr]
         moving = task.support
         pressures = self.state.setting_pressure_pa[tsr]
-        if not self._setpoint_in_window(moving, pressures[2 - moving]):
+        setpoint = self.setpoints_by_section[s][moving - 1]
+        if not self._setpoint_in_window(
+            moving, pressures[2 - moving], setpoint, self.p_max_by_section[s]
+        ):
             return "pressure_window"
         predicted = self.predictor.advance_at(
-            moving, self.setpoints_pa[moving - 1], pressures[2 - moving]
+            moving, setpoint, pressures[2 - moving], self.believed_friction[s]
         )
         if predicted.friction_margin < MIN_FRICTION_MARGIN:
             return "stationary_friction_margin"
@@ -282,7 +306,7 @@ class Simulation:
             raise ValueError(f"task {task.id} refused: {reason}")
         self._on_start(task)
         outcome = self.executor.execute(task, self.state)
-        fault_s = self._draw_fault(task, outcome.duration_s)
+        fault_s = self._draw_delay(task, outcome.duration_s)
         end = self.t + outcome.duration_s + fault_s
         ready = self.ready_since.pop(task)
         waited = self.blocked.pop(task, "")
@@ -290,10 +314,35 @@ class Simulation:
         for r in task.robots:
             self.busy_until[r] = end
             self.busy_s[r] += end - self.t
+        self._task_end[task] = end
         heapq.heappush(self._heap, (end, next(self._counter), task))
         self._waited[task] = waited
 
-    def _draw_fault(self, task: Task, duration_s: float) -> float:
+    def schedule(self, at_s: float, action: Callable[[], None]) -> None:
+        """Run ``action`` when the clock reaches ``at_s`` (a fault, a detection, a repair)."""
+        heapq.heappush(self._heap, (max(at_s, self.t), next(self._counter), action))
+
+    def hold_robot(self, robot: str, duration_s: float) -> None:
+        """Stop ``robot`` for ``duration_s``: its running task, if any, ends that much later."""
+        for task in self.running:
+            if robot in task.robots:
+                end = self._task_end[task] + duration_s
+                self._task_end[task] = end
+                heapq.heappush(self._heap, (end, next(self._counter), task))
+                for r in task.robots:
+                    self.busy_s[r] += duration_s
+                    self.busy_until[r] = max(self.busy_until[r], end)
+        self.busy_until[robot] = max(self.busy_until[robot], self.t + duration_s)
+
+    def retry(self, task: Task) -> None:
+        """Put a task whose move stalled back among the ready tasks."""
+        self.ready_since[task] = self.t
+
+    def log(self, level: str, robot: str, text: str) -> None:
+        """Add a line to the event log."""
+        self.events.append(Event(self.t, level, robot, text))
+
+    def _draw_delay(self, task: Task, duration_s: float) -> float:
         delays = self.scenario.delays
         if not delays.enabled:
             return 0.0
@@ -302,6 +351,8 @@ class Simulation:
         if ttf >= duration_s:
             return 0.0
         repair = float(self.rng.exponential(params.mttr_h * 3600.0))
+        self.faults.counts["delay"] += 1
+        self.faults.downtime_s += repair
         self.events.append(
             Event(
                 self.t + ttf,
@@ -317,9 +368,9 @@ class Simulation:
             self.state.cutter_section = task.section
         elif task.kind is TaskKind.ADVANCE:
             tsr = self.layout.tsrs_of_section(task.section)[task.tsr]
-            self.state.setting_pressure_pa[tsr][task.support - 1] = self.setpoints_pa[
-                task.support - 1
-            ]
+            self.state.setting_pressure_pa[tsr][task.support - 1] = self.setpoints_by_section[
+                task.section
+            ][task.support - 1]
 
     def _on_end(self, task: Task, outcome: Outcome) -> None:
         st = self.state
@@ -345,7 +396,7 @@ class Simulation:
         elif kind is TaskKind.ADVANCE:
             tsr = int(self.layout.tsrs_of_section(task.section)[task.tsr])
             st.support_x_m[tsr][task.support - 1] += self._web
-            st.setting_pressure_pa[tsr][task.support - 1] = self.stable_pa
+            st.setting_pressure_pa[tsr][task.support - 1] = self.stable_by_section[task.section]
             if task.support == 1:
                 self.exposure.close((task.cycle, tsr), self.t)
             if outcome.slipped:
@@ -372,41 +423,76 @@ class Simulation:
         )
 
     def advance(self, until_s: float) -> bool:
-        """Jump the clock to the next task completion (at most ``until_s``) and finish
-        every task that ends then. Returns False when nothing more can happen."""
-        if not self._heap:
+        """Jump the clock to the next event (a task completion, a fault, a repair), at most
+        ``until_s``, and handle every event then. Returns False when none is left."""
+        while self._heap and self._is_stale(self._heap[0]):
+            heapq.heappop(self._heap)
+        if not self._heap or self._heap[0][0] > until_s:
             self.t = until_s
             return False
         end = self._heap[0][0]
-        if end > until_s:
-            self.t = until_s
-            return False
         self.t = end
+        self.faults.apply_leaks()
         while self._heap and self._heap[0][0] <= end + 1e-9:
-            _, _, task = heapq.heappop(self._heap)
-            ready, start, outcome, fault_s = self.running.pop(task)
-            self.records.append(
-                TaskRecord(
-                    task,
-                    task.robots,
-                    ready,
-                    start,
-                    self.t,
-                    self._waited.pop(task, ""),
-                    outcome,
-                    fault_s,
-                )
-            )
-            self.done.add(task)
-            self._on_end(task, outcome)
-            self._remaining[task.cycle] -= 1
-            if self._remaining[task.cycle] == 0:
-                self.cycle_end_s.append(self.t)
-                self.events.append(Event(self.t, "info", "face", f"cycle {task.cycle} done"))
-                self._prune(task.cycle)
-            for succ in list(self.graph.successors(task)):
-                self._maybe_ready(succ)
+            entry = heapq.heappop(self._heap)
+            if self._is_stale(entry):
+                continue
+            item = entry[2]
+            if isinstance(item, Task):
+                self._finish(item)
+            else:
+                item()
+        if self.debug:
+            check_invariants(self)
         return True
+
+    def _is_stale(self, entry: tuple[float, int, Task | Callable[[], None]]) -> bool:
+        """A task entry superseded by a later end (its robot was held)."""
+        item = entry[2]
+        return isinstance(item, Task) and self._task_end.get(item) != entry[0]
+
+    def _finish(self, task: Task) -> None:
+        ready, start, outcome, fault_s = self.running.pop(task)
+        del self._task_end[task]
+        self.records.append(
+            TaskRecord(
+                task,
+                task.robots,
+                ready,
+                start,
+                self.t,
+                self._waited.pop(task, ""),
+                outcome,
+                fault_s,
+            )
+        )
+        if task.kind in (TaskKind.ADVANCE, TaskKind.PUSH, TaskKind.PULL):
+            predicted = (
+                self.predictor.advance_at(
+                    task.support,
+                    self.setpoints_by_section[task.section][task.support - 1],
+                    self.stable_by_section[task.section],
+                    self.believed_friction[task.section],
+                )
+                if task.kind is TaskKind.ADVANCE
+                else None
+            )
+            if self.faults.on_outcome(task, outcome, predicted):
+                if task.kind is TaskKind.ADVANCE:  # the move stopped: reset its pressure
+                    tsr = int(self.layout.tsrs_of_section(task.section)[task.tsr])
+                    self.state.setting_pressure_pa[tsr][task.support - 1] = self.stable_by_section[
+                        task.section
+                    ]
+                return
+        self.done.add(task)
+        self._on_end(task, outcome)
+        self._remaining[task.cycle] -= 1
+        if self._remaining[task.cycle] == 0:
+            self.cycle_end_s.append(self.t)
+            self.events.append(Event(self.t, "info", "face", f"cycle {task.cycle} done"))
+            self._prune(task.cycle)
+        for succ in list(self.graph.successors(task)):
+            self._maybe_ready(succ)
 
     def _prune(self, cycle: int) -> None:
         """Forget the graph of cycles that are fully done, keeping memory flat."""
@@ -423,13 +509,15 @@ class Simulation:
             self._log_refusal(task, reason)
 
     @functools.lru_cache(maxsize=256)  # noqa: B019 - one simulation per run
-    def _setpoint_in_window(self, moving: int, stationary_pa: float) -> bool:
-        """The moving part's setpoint lies in its window, given the stationary pressure."""
+    def _setpoint_in_window(
+        self, moving: int, stationary_pa: float, setpoint_pa: float, p_max_pa: float
+    ) -> bool:
+        """A moving part's setpoint lies in its window, given the stationary pressure."""
         tsr = self.scenario.robots.tsr
         window = pressure_window(
-            tsr.model, moving, stationary_pa, self.p_min_pa, self.p_max_pa, tsr.drive.a_max
+            tsr.model, moving, stationary_pa, self.p_min_pa, p_max_pa, tsr.drive.a_max
         )
-        return bool(window.contains(self.setpoints_pa[moving - 1]))
+        return bool(window.contains(setpoint_pa))
 
 
 Policy = Callable[[Simulation], None]
@@ -467,3 +555,41 @@ def run_simulation(
 def face_advance_m(sim: Simulation) -> float:
     """Face advance in m: the mean advance of the TSRs' support 2."""
     return float(np.mean([x[1] for x in sim.state.support_x_m]))
+
+
+class InvariantError(AssertionError):
+    """The simulation reached a state that cannot be physical."""
+
+
+def check_invariants(sim: Simulation) -> None:
+    """Debug checks (``FACESIM_DEBUG=1``, on in the tests): finite state, no part past its
+    stroke, no conveyor past the cut, contact pressures within p_max unless a soft-floor
+    fault lowered it, support 1 never behind support 2."""
+    st = sim.state
+    values = np.array(
+        [
+            *st.cut_depth_m,
+            *st.conveyor_offset_m,
+            *np.ravel(st.support_x_m),
+            *np.ravel(st.setting_pressure_pa),
+            st.cutter_y_m,
+            sim.t,
+        ]
+    )
+    if not np.all(np.isfinite(values)):
+        raise InvariantError(f"t = {sim.t}: NaN or inf in the face state")
+    stroke = sim.scenario.robots.tsr.stroke_m
+    for tsr, (x1, x2) in enumerate(st.support_x_m):
+        if not -1e-9 <= x1 - x2 <= stroke + 1e-9:
+            raise InvariantError(f"t = {sim.t}: TSR {tsr} extended {x1 - x2} m, stroke {stroke}")
+        section = int(sim.layout.tsr_section[tsr])
+        p_max = sim.p_max_by_section[section]
+        if section not in sim.halted_sections and max(st.setting_pressure_pa[tsr]) > p_max * (
+            1 + 1e-9
+        ):
+            raise InvariantError(f"t = {sim.t}: TSR {tsr} presses the floor above p_max")
+        if x1 > st.conveyor_offset_m[section] + 1e-9:
+            raise InvariantError(f"t = {sim.t}: TSR {tsr} support 1 ahead of its conveyor")
+    for section, (offset, cut) in enumerate(zip(st.conveyor_offset_m, st.cut_depth_m, strict=True)):
+        if offset > cut + 1e-9:
+            raise InvariantError(f"t = {sim.t}: conveyor of section {section} past the cut")

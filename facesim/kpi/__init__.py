@@ -99,7 +99,9 @@ def compute_kpis(sim: Simulation, wall_s: float | None = None) -> dict[str, Any]
             "total": sum(sim.refusals.values()),
             **dict(sorted(sim.refusals.items())),
         },
-        "faults": sum(1 for e in sim.events if e.text.startswith("breakdown")),
+        "faults": sum(sim.faults.counts.values()),
+        "faults_by_kind": dict(sorted(sim.faults.counts.items())),
+        "fault_downtime_s": sim.faults.downtime_s,
         "tasks_done": {k.value: sum(1 for r in records if r.task.kind is k) for k in TaskKind},
         **({"wall_s": wall_s} if wall_s is not None else {}),
     }

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Protocol
 
 from facesim.layout import FaceLayout
@@ -57,6 +57,9 @@ class FaceState:
     cutter_y_m: float
     cutter_section: int  # the section being cut, -1 when none
     first_cut_of_pass: bool
+    cylinder_factor: list[float]  # [tsr]: fraction of the moving cylinders' force left
+    friction_factor: list[float]  # [section]: floor and roof friction against the dry value
+    pan_joint_ok: list[bool]  # [section]: False while a pan joint there is broken
 
 
 class FastExecutor:
@@ -86,26 +89,59 @@ class FastExecutor:
 
     def advance_outcome(self, task: Task, state: FaceState) -> Outcome:
         """Drive under pressure of one TSR part, at the breakaway (worst) instant."""
-        pressures = state.setting_pressure_pa[self._tsr_index(task)]
+        tsr = self._tsr_index(task)
+        pressures = state.setting_pressure_pa[tsr]
         moving = task.support
-        return self.advance_at(moving, pressures[moving - 1], pressures[2 - moving])
+        return self.advance_at(
+            moving,
+            pressures[moving - 1],
+            pressures[2 - moving],
+            state.friction_factor[task.section],
+            state.cylinder_factor[tsr],
+        )
 
-    @functools.lru_cache(maxsize=256)  # noqa: B019 - one executor per run, few pressure pairs
-    def advance_at(self, moving: int, moving_pa: float, stationary_pa: float) -> Outcome:
+    @functools.lru_cache(maxsize=1024)  # noqa: B019 - one executor per run, few cases
+    def advance_at(
+        self,
+        moving: int,
+        moving_pa: float,
+        stationary_pa: float,
+        friction_factor: float = 1.0,
+        cylinder_factor: float = 1.0,
+    ) -> Outcome:
         """Outcome of moving support ``moving`` set at ``moving_pa``, the other at
-        ``stationary_pa``."""
+        ``stationary_pa``, on a floor whose friction is ``friction_factor`` of the dry
+        value, with ``cylinder_factor`` of the cylinders' force left. A drive that needs
+        more than the cylinders give stalls at the start, after one ramp."""
         drive = self.tsr.drive
-        peak = float(drive_force(self.tsr.model, moving, moving_pa, 0.0, self.profile.accel))
-        holding = float(breakaway_force(self.tsr.model, 3 - moving, stationary_pa))
-        limit = self.tsr.thrust_limit_n if moving == 1 else self.pull_limit_n
+        model = self.tsr.model
+        if friction_factor != 1.0:
+            model = replace(model, fs=model.fs * friction_factor, fd=model.fd * friction_factor)
+        peak = float(drive_force(model, moving, moving_pa, 0.0, self.profile.accel))
+        holding = float(breakaway_force(model, 3 - moving, stationary_pa))
+        limit = cylinder_factor * (self.tsr.thrust_limit_n if moving == 1 else self.pull_limit_n)
+        margin = holding / peak - 1.0
+        if peak > limit:
+            return Outcome(drive.ramp_s, limit, limit, holding / limit - 1.0, stalled=True)
         extra = drive.transition_s if moving == 1 else drive.reset_time_s
-        return Outcome(drive.duration_s + extra, peak, limit, holding / peak - 1.0)
+        return Outcome(drive.duration_s + extra, peak, limit, margin, slipped=margin < 0)
 
     def push_outcome(self, task: Task, state: FaceState) -> Outcome:
-        """Conveyor push by one cylinder per TSR, reacting on the set support 1."""
+        """Conveyor push by one cylinder per TSR, reacting on the set support 1.
+
+        With a broken pan joint the pans cannot follow: the push stalls at its limit.
+        """
         conv = self.scenario.robots.conveyor
         force = derived.conveyor_push_n(self.scenario)
         holding = float(breakaway_force(self.tsr.model, 1, self.stable_pa))
+        if not state.pan_joint_ok[task.section]:
+            return Outcome(
+                self.scenario.robots.tsr.drive.ramp_s,
+                conv.push_force_n,
+                conv.push_force_n,
+                holding / conv.push_force_n - 1.0,
+                stalled=True,
+            )
         return Outcome(
             self.push_stroke_m(task) / conv.push_speed_m_per_s,
             force,
@@ -117,12 +153,12 @@ class FastExecutor:
         """Stroke of one push pass: the web, or web / partial_pushes."""
         return self.scenario.face.web_depth_m / max(1, self.scenario.strategy.partial_pushes)
 
-    def pull_outcome(self) -> Outcome:
+    def pull_outcome(self, friction_factor: float = 1.0) -> Outcome:
         """Platform pull by the group's cylinders against the group's static friction."""
-        force = derived.platform_friction_n(self.scenario) + (
+        force = friction_factor * derived.platform_friction_n(self.scenario) + (
             self.scenario.robots.platform.mass_kg * self.profile.accel
         )
-        holding = derived.group_holding_force_n(self.scenario)
+        holding = friction_factor * derived.group_holding_force_n(self.scenario)
         return Outcome(
             self.scenario.robots.platform.pull_duration_s,
             force,
@@ -150,7 +186,7 @@ class FastExecutor:
         if kind is TaskKind.PUSH:
             return self.push_outcome(task, state)
         if kind is TaskKind.PULL:
-            return self.pull_outcome()
+            return self.pull_outcome(state.friction_factor[task.section])
         if kind is TaskKind.BOLT:
             return Outcome(self.bolt_duration_s())
         return Outcome(self.scenario.robots.end_supports.move_time_s)
