@@ -138,7 +138,7 @@ class FaceParallelEnv(ParallelEnv):
         self._plan_view = PlanView(self.sim) if self.render_mode == "rgb_array" else None
         self.agents = list(self.possible_agents)
         self.steps = 0
-        self._events_seen = 0
+        self._faults_seen = 0
         self._advance_m = 0.0
         self._exposure_m2s = 0.0
         self._run_to_decision(first=True)
@@ -277,8 +277,9 @@ class FaceParallelEnv(ParallelEnv):
         advance = face_advance_m(sim)
         ex = sim.exposure
         exposure = ex.total_m2s + ex.area_m2 * (sim.t - ex.last_t)
-        faults = sum(1 for e in sim.events[self._events_seen :] if e.text.startswith("breakdown"))
-        self._events_seen = len(sim.events)
+        faults_now = sum(sim.faults.counts.values())
+        faults = faults_now - self._faults_seen
+        self._faults_seen = faults_now
         w = self.weights
         terms = {
             "advance": w.advance * (advance - self._advance_m),
