@@ -7,10 +7,25 @@ idle face costs nothing and a step costs the same on a 15 m and a 200 m face.
 - TSRs are :class:`TsrRig` s (two friction parts and their moving cylinders).
 - Pans are dynamic bodies joined by PivotJoints with a RotaryLimitJoint (the
   articulation limit), each with floor friction by the pivot idiom. A push brings in
-  the pans within two S-bend lengths of the pushed pan plus two; the chain beyond
-  them is held where it lies (a fixed hinge and articulation limit at each edge).
-- A push cylinder joins each TSR's support 1 to its pan; pulling cylinders join each
-  TSR's support 2 to its section's platform, a friction part on the floor.
+  the pans within one S-bend length plus two of the pushed pans; the chain beyond them
+  is held where it lies across the face (x) but free to be drawn along it (y), with
+  the articulation limit against the first pan outside.
+- The push is quasi-static (0.02 m/s against kN of friction), so the pans' yaw
+  inertia plays no part in it; it is scaled up to keep pymunk's iterative solver well
+  conditioned along the chain, the constraints are ordered from the pushed pans
+  outwards (Gauss-Seidel then carries the push along the chain within one sweep) and
+  the push is stepped in sub-steps. pymunk's RotaryLimitJoint acts only once a joint
+  is past its limit, so the limit in the solver sits ``_LIMIT_INSET`` inside the
+  articulation limit: the correction lands within it.
+- A push cylinder joins each TSR's support 1 to its pan, and keeps its commanded
+  extension: a push extends it by the stroke from there, an advance of support 1
+  closes it by the advance. Pulling cylinders join each TSR's support 2 to its
+  section's platform, a friction part on the floor that may yaw, so the two parallel
+  cylinders share its pull equally (with the yaw locked the split is statically
+  indeterminate and pymunk loads one cylinder more than the other).
+- A set part has slipped when its friction saturated and it slid more than
+  ``_SLIP_DISTANCE_M`` during a command: the iterative solver lets a part that holds
+  well within its friction creep by solver residuals, which is not a slip.
 - The cutter and the end supports are kinematic: they move by whole moves of known
   duration (a traverse at cutting or flitting speed, an end-support move) with no
   small steps.
@@ -46,15 +61,23 @@ from facesim.scenario.schema import Scenario
 
 _STALL_FORCE_FRACTION = 0.999
 _STALL_LAG_M = 1e-3
-_SLIP_SPEED_M_S = 1e-5
+_SLIP_DISTANCE_M = 1e-3  # a set part that slides more than 1 mm has slipped
 _PUSH_RAMP_S = 1.0  # assumed: push cylinders reach their speed in 1 s
+_PAN_YAW_INERTIA_SCALE = 100.0  # yaw inertia plays no part at 0.02 m/s; see module doc
+_LIMIT_INSET = 0.97  # solver limit / articulation limit; measured overshoot stays below 2 %
+_PUSH_SUBSTEPS = 2
+_LIMIT_MAX_BIAS_RAD_S = 1e-3  # undo an overshoot gently, not by a force spike at the next push
+_PUSH_ITERATIONS = 20
 
 
 @dataclass(frozen=True)
 class PushConveyor:
-    """Push the conveyor at TSR ``tsr`` by ``stroke_m``; ``locked_tsrs`` keep their rams locked."""
+    """Push the conveyor with the push cylinders of ``tsrs`` by ``stroke_m`` together.
 
-    tsr: int
+    ``locked_tsrs`` keep their push cylinders locked; every other cylinder floats.
+    """
+
+    tsrs: tuple[int, ...]
     stroke_m: float
     locked_tsrs: tuple[int, ...] = ()
 
@@ -108,8 +131,10 @@ class FaceTrace:
     """Per-step arrays of one command; row k is the state after step k (SI units).
 
     ``xy_m``/``v_m_s`` are (steps, bodies, 2) for ``MoveResult.bodies``; cylinder forces
-    are per driven cylinder; margins (fs·N − holding force) per held part; pan
-    angles and the S-bend offset (pan x minus conveyor line) per pan in the command.
+    are per driven cylinder; margins (fs·N − holding force) and base setting
+    pressures per set part; pan angles and the S-bend offset (pan x minus conveyor
+    line) per pan in the command. An advance has one cylinder, its stationary part's
+    margin and both parts' pressures (support 1, support 2).
     """
 
     t_s: np.ndarray
@@ -117,17 +142,26 @@ class FaceTrace:
     v_m_s: np.ndarray
     cylinder_force_n: np.ndarray
     friction_margin_n: np.ndarray
+    setting_pressure_pa: np.ndarray
     pan_angle_rad: np.ndarray
     sbend_offset_m: np.ndarray
 
 
 @dataclass(frozen=True, eq=False)
 class MoveResult:
-    """Compact outcome of one command."""
+    """Compact outcome of one command.
+
+    ``peak_cylinder_force_n`` is the largest force of one driven cylinder,
+    ``peak_total_force_n`` the largest sum over the driven cylinders on one step;
+    ``friction_margin`` is the set parts' static friction over the largest force they
+    resisted, minus one (per part, the least; a pull counts the group together).
+    """
 
     duration_s: float
     peak_cylinder_force_n: float
+    peak_total_force_n: float
     min_friction_margin_n: float
+    friction_margin: float
     stalled: bool
     slipped: bool
     slipped_parts: tuple[str, ...]
@@ -163,13 +197,14 @@ class FaceWorld:
         conv = robots.conveyor
         half = layout.pan_length_m / 2
         self.alpha_rad = math.radians(conv.max_articulation_deg)
+        solver_limit = _LIMIT_INSET * self.alpha_rad
         self.pans: list[pymunk.Body] = []
         self.pan_friction: list[tuple[pymunk.PivotJoint, pymunk.GearJoint]] = []
         g = robots.tsr.model.g
         slide = conv.floor_friction * conv.pan_mass_kg * g
         moment = conv.pan_mass_kg * (layout.pan_length_m**2 + layout.pan_width_m**2) / 12
         for y in layout.pan_y_centre_m.tolist():
-            pan = pymunk.Body(conv.pan_mass_kg, moment)
+            pan = pymunk.Body(conv.pan_mass_kg, _PAN_YAW_INERTIA_SCALE * moment)
             pan.position = (layout.conveyor_x_m, y)
             ground = pymunk.Body(body_type=pymunk.Body.STATIC)
             ground.position = pan.position
@@ -183,19 +218,25 @@ class FaceWorld:
         self.pan_joints = []
         for a, b in zip(self.pans[:-1], self.pans[1:], strict=True):
             joint = pymunk.PivotJoint(a, b, (0, half), (0, -half))
-            limit = pymunk.RotaryLimitJoint(a, b, -self.alpha_rad, self.alpha_rad)
+            limit = pymunk.RotaryLimitJoint(a, b, -solver_limit, solver_limit)
             joint.collide_bodies = limit.collide_bodies = False
+            limit.max_bias = _LIMIT_MAX_BIAS_RAD_S
             self.pan_joints.append((joint, limit))
         self.push_rams = []
         for j, rig in enumerate(self.rigs):
             pan = self.pans[int(layout.tsr_pan[j])]
             local_y = float(layout.tsr_y_m[j]) - pan.position.y
             self.push_rams.append(make_cylinder(rig.support_1.body, pan, (0, 0), (0, local_y)))
+        self.push_closed_m = [_pin_length(ram) for ram in self.push_rams]
+        self.push_extension_m = [0.0] * len(self.push_rams)  # commanded, per TSR
         plat = robots.platform
         self.platforms = []
         for s, y in enumerate(layout.section_y_centre_m.tolist()):
             mu = plat.floor_friction
             part = FrictionPart(f"platform{s}", plat.mass_kg, layout.platform_x_m, y, mu, mu, 1.0)
+            part.body.moment = (
+                plat.mass_kg * (layout.platform_length_m**2 + layout.section_width_m**2) / 12
+            )
             part.normal_n = plat.mass_kg * g
             self.platforms.append(part)
         self.pull_rams = []
@@ -208,7 +249,7 @@ class FaceWorld:
         self.cutter = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
         self.cutter.position = (layout.conveyor_x_m, layout.cutter_y_m)
         self.end_support_x_m = np.full(layout.n_end_supports, layout.support_1_x_m)
-        self._window = layout.sbend_min_pans * 2 + 2
+        self._window = layout.sbend_min_pans + 2
 
     # -- state, read as arrays ----------------------------------------------------------
 
@@ -225,6 +266,10 @@ class FaceWorld:
     def pan_angles_rad(self) -> np.ndarray:
         """Yaw of every pan in rad (0 along the face)."""
         return np.array([p.angle for p in self.pans])
+
+    def joint_angles_rad(self) -> np.ndarray:
+        """Articulation of every pan joint in rad (yaw of pan i+1 minus pan i)."""
+        return np.diff(self.pan_angles_rad())
 
     def sbend_offset_m(self) -> np.ndarray:
         """Advance of every pan's centre from the initial conveyor line, in m."""
@@ -273,6 +318,9 @@ class FaceWorld:
                 drive.support_1_pressure_pa if cmd.support == 1 else drive.support_2_pressure_pa
             )
         res = rig.drive(self.space, self.dt_s, cmd.support, cmd.stroke_m, pressure, record=record)
+        if cmd.support == 1:
+            ext = self.push_extension_m
+            ext[cmd.tsr] = max(0.0, ext[cmd.tsr] - res.travel_m)
         part = rig.part(cmd.support)
         trace = None
         if res.trace is not None:
@@ -280,20 +328,27 @@ class FaceWorld:
             xy = np.stack([tr.x_m, np.full_like(tr.x_m, part.body.position.y)], axis=2)
             vel = np.stack([tr.v_m_s, np.zeros_like(tr.v_m_s)], axis=2)
             empty = np.zeros((tr.t_s.size, 0))
+            pressures = np.empty((tr.t_s.size, 2))
+            pressures[:] = rig.pressure_pa
+            pressures[:, cmd.support - 1] = pressure
             trace = FaceTrace(
                 tr.t_s,
                 xy,
                 vel,
                 tr.cylinder_force_n[:, None],
                 tr.stationary_margin_n[:, None],
+                pressures,
                 empty,
                 empty,
             )
         b1, b2 = rig.bodies
+        peak = res.peak_cylinder_force_n
         return MoveResult(
             duration_s=res.duration_s,
-            peak_cylinder_force_n=res.peak_cylinder_force_n,
+            peak_cylinder_force_n=peak,
+            peak_total_force_n=peak,
             min_friction_margin_n=res.min_margin_n,
+            friction_margin=res.min_margin_n / peak if peak > 0 else math.inf,
             stalled=res.stalled,
             slipped=res.slipped,
             slipped_parts=(rig.part(3 - cmd.support).name,) if res.slipped else (),
@@ -304,87 +359,81 @@ class FaceWorld:
 
     def _push(self, cmd: PushConveyor, record: bool) -> MoveResult:
         conv = self.scenario.robots.conveyor
-        self._tsr(cmd.tsr)  # validates the index
         stroke = cmd.stroke_m
-        if not (math.isfinite(stroke) and 0 < stroke <= conv.push_stroke_m):
+        if not cmd.tsrs:
+            raise UserInputError("tsrs", "at least one TSR to push, got none")
+        for j in (*cmd.tsrs, *cmd.locked_tsrs):
+            self._tsr(j)
+        reach = max(self.push_extension_m[j] for j in cmd.tsrs) + stroke
+        if not (math.isfinite(stroke) and stroke > 0 and reach <= conv.push_stroke_m + 1e-9):
             raise UserInputError(
                 "stroke_m",
-                f"a push in (0, {conv.push_stroke_m}] m (push-cylinder stroke), got {stroke!r}",
+                f"a push > 0 m that keeps the push cylinders within {conv.push_stroke_m} m "
+                f"(push-cylinder stroke), got {stroke!r}",
             )
-        pan_index = int(self.layout.tsr_pan[cmd.tsr])
-        lo = max(0, pan_index - self._window)
-        hi = min(len(self.pans), pan_index + self._window + 1)
-        space = self.space
-        static = space.static_body
-        pans = self.pans[lo:hi]
-        extra: list[pymunk.Constraint] = []
-        for i in range(lo, hi):
-            space.add(self.pans[i], *self.pan_friction[i])
-        for i in range(lo, hi - 1):
-            space.add(*self.pan_joints[i])
-        half = self.layout.pan_length_m / 2
-        if lo > 0:
-            edge = self.pans[lo]
-            extra.append(
-                pymunk.PivotJoint(static, edge, edge.local_to_world((0, -half)), (0, -half))
-            )
-            out = self.pans[lo - 1].angle
-            extra.append(
-                pymunk.RotaryLimitJoint(static, edge, out - self.alpha_rad, out + self.alpha_rad)
-            )
-        if hi < len(self.pans):
-            edge = self.pans[hi - 1]
-            extra.append(pymunk.PivotJoint(static, edge, edge.local_to_world((0, half)), (0, half)))
-            out = self.pans[hi].angle
-            extra.append(
-                pymunk.RotaryLimitJoint(static, edge, out - self.alpha_rad, out + self.alpha_rad)
-            )
-        space.add(*extra)
-        duration = stroke / conv.push_speed_m_per_s + min(
-            _PUSH_RAMP_S, stroke / conv.push_speed_m_per_s
-        )
-        profile = drive_profile(
-            stroke, duration, min(_PUSH_RAMP_S, stroke / conv.push_speed_m_per_s)
-        )
-        ram = self.push_rams[cmd.tsr]
-        ram.max_force = conv.push_force_n
-        held: list[FrictionPart] = []
-        rams = [ram]
-        for j in (cmd.tsr, *cmd.locked_tsrs):
-            other = self._tsr(j)
+        duration = stroke / conv.push_speed_m_per_s
+        pushed_pans = sorted({int(self.layout.tsr_pan[j]) for j in cmd.tsrs})
+        lo = max(0, pushed_pans[0] - self._window)
+        hi = min(len(self.pans), pushed_pans[-1] + self._window + 1)
+        for j in cmd.locked_tsrs:
             if not lo <= int(self.layout.tsr_pan[j]) < hi:
                 raise UserInputError(
                     "locked_tsrs", f"TSRs whose pans are within the push, got {j!r}"
                 )
-            other.support_1.hold(space)
-            held.append(other.support_1)
-            if j != cmd.tsr:
-                lock = self.push_rams[j]
-                lock.max_force = conv.push_force_n
-                lock.distance = _pin_length(lock)
-                rams.append(lock)
-        ram_start = _pin_length(ram)
-        for r in rams:
-            space.add(r)
-        targets = (
-            ram_start
-            + profile(self.dt_s * np.arange(1, math.ceil(duration / self.dt_s - 1e-9) + 1))[0]
-        )
+        for j in cmd.tsrs:
+            self.push_extension_m[j] += stroke
+        space = self.space
+        space.iterations = _PUSH_ITERATIONS
+        pans = self.pans[lo:hi]
+        space.add(*pans)
+        held: list[FrictionPart] = []
+        rams: list[pymunk.PinJoint] = []
+        driven: list[tuple[pymunk.PinJoint, list[float]]] = []
+        n = math.ceil(duration / self.dt_s - 1e-9)
+        profile = drive_profile(1.0, duration, min(_PUSH_RAMP_S, duration / 2))
+        share = profile(self.dt_s * np.arange(1, n + 1))[0]  # 0 → 1 along the push
+        for j in (*cmd.tsrs, *cmd.locked_tsrs):
+            ram = self.push_rams[j]
+            ram.max_force = conv.push_force_n
+            start = _pin_length(ram)
+            ram.distance = start
+            if j in cmd.tsrs:
+                target = max(start, self.push_closed_m[j] + self.push_extension_m[j])
+                driven.append((ram, (start + (target - start) * share).tolist()))
+            rams.append(ram)
+            part = self.rigs[j].support_1
+            part.hold(space)
+            held.append(part)
+        # Gauss-Seidel order: rams, then outwards from the pushed pans, edges last.
+        space.add(*rams)
+        for i in range(pushed_pans[0], pushed_pans[-1] + 1):
+            space.add(*self.pan_friction[i])
+            if i < pushed_pans[-1]:
+                space.add(*self.pan_joints[i])
+        left, right = pushed_pans[0] - 1, pushed_pans[-1] + 1
+        while left >= lo or right < hi:
+            if left >= lo:
+                space.add(*self.pan_joints[left], *self.pan_friction[left])
+                left -= 1
+            if right < hi:
+                space.add(*self.pan_joints[right - 1], *self.pan_friction[right])
+                right += 1
+        edges = self._chain_edges(lo, hi)
+        space.add(*edges)
         result = self._step(
-            driven=[(ram, targets.tolist())],
+            driven=driven,
             cylinders=rams,
             moving_parts=[],
             held=held,
             bodies=[*pans, *(p.body for p in held)],
             names=[*(f"pan{i}" for i in range(lo, hi)), *(p.name for p in held)],
-            pans=pans,
+            pans=self.pans[max(0, lo - 1) : hi + 1],  # with the pans held outside
             record=record,
+            substeps=_PUSH_SUBSTEPS,
         )
-        for r in rams:
-            space.remove(r)
+        space.remove(*edges, *rams)
         for p in held:
             p.leave(space)
-        space.remove(*extra)
         for i in range(lo, hi - 1):
             space.remove(*self.pan_joints[i])
         for i in range(lo, hi):
@@ -392,7 +441,31 @@ class FaceWorld:
             self.pans[i].velocity = (0.0, 0.0)
             self.pans[i].angular_velocity = 0.0
             self.pan_friction[i][0].a.position = self.pans[i].position
+        space.iterations = SOLVER_ITERATIONS
+        for j in cmd.tsrs:  # a stalled cylinder keeps the extension it reached
+            reached = _pin_length(self.push_rams[j]) - self.push_closed_m[j]
+            self.push_extension_m[j] = min(self.push_extension_m[j], max(0.0, reached))
         return result
+
+    def _chain_edges(self, lo: int, hi: int) -> list[pymunk.Constraint]:
+        """Hold the chain's ends within a push across the face, free along it, limited in yaw."""
+        static = self.space.static_body
+        half = self.layout.pan_length_m / 2
+        limit = _LIMIT_INSET * self.alpha_rad
+        edges: list[pymunk.Constraint] = []
+        for inside, outside, end in ((lo, lo - 1, -half), (hi - 1, hi, half)):
+            if not 0 <= outside < len(self.pans):
+                continue
+            edge = self.pans[inside]
+            hinge = edge.local_to_world((0, end))
+            groove = pymunk.GrooveJoint(
+                static, edge, (hinge.x, hinge.y - half), (hinge.x, hinge.y + half), (0, end)
+            )
+            out = self.pans[outside].angle
+            yaw = pymunk.RotaryLimitJoint(static, edge, out - limit, out + limit)
+            yaw.max_bias = _LIMIT_MAX_BIAS_RAD_S
+            edges += [groove, yaw]
+        return edges
 
     def _pull(self, cmd: PullPlatform, record: bool) -> MoveResult:
         lay = self.layout
@@ -417,6 +490,7 @@ class FaceWorld:
             rig.cylinder.distance = _pin_length(rig.cylinder)
             rams.append(rig.cylinder)
         platform.drive(space)
+        platform.body.angular_velocity = 0.0
         pulls = [self.pull_rams[j] for j in lay.tsrs_of_section(cmd.section)]
         duration = plat_params.pull_duration_s
         ramp = min(tsr.drive.ramp_s, duration / 2)
@@ -436,9 +510,11 @@ class FaceWorld:
             names=[platform.name, *(p.name for p in held)],
             pans=[],
             record=record,
+            group_margin=True,
         )
         space.remove(*pulls, *rams)
         platform.leave(space)
+        platform.body.angular_velocity = 0.0
         for p in held:
             p.leave(space)
         return result
@@ -478,65 +554,114 @@ class FaceWorld:
         names: list[str],
         pans: list[pymunk.Body],
         record: bool,
+        substeps: int = 1,
+        group_margin: bool = False,
     ) -> MoveResult:
-        """Step the space along the driven cylinders' targets; watch for stalls and slips."""
-        dt = self.dt_s
+        """Step the space along the driven cylinders' targets; watch for stalls and slips.
+
+        Each step of ``dt_s`` is ``substeps`` space steps along a linear share of the
+        step's target change. ``group_margin`` counts the set parts' friction together.
+        """
+        dt = self.dt_s / substeps
         inv_dt = 1.0 / dt
-        n = len(driven[0][1])
+        n = len(driven[0][1]) if driven else 0
         step = self.space.step
-        limits = [fs.breakaway_n for fs in held]
-        peak = 0.0
-        min_margin = math.inf
+        limits = [part.breakaway_n for part in held]
+        starts = [part.body.position for part in held]
+        resisted = [0.0] * len(held)
+        saturated = [False] * len(held)
+        pressures = [self._setting_pressure_pa(part) for part in held]
+        previous = [pin.distance for pin, _ in driven]
+        fractions = [(s + 1) / substeps for s in range(substeps)]
+        peak = peak_total = 0.0
         stalled = False
-        slipped: set[str] = set()
         rec = (
             _FaceRecorder(n, len(bodies), len(cylinders), len(held), len(pans)) if record else None
         )
         steps = n
         for k in range(n):
-            for pin, targets in driven:
-                pin.distance = targets[k]
-            for part in moving_parts:
-                part.apply_friction(1.0, 0.0)
-            for part in held:
-                part.update_pivot()
-            step(dt)
-            for part in moving_parts:
-                part.stop_reversal(1.0, 0.0)
-            for pin, _ in driven:
+            for frac in fractions:
+                for i, (pin, targets) in enumerate(driven):
+                    pin.distance = previous[i] + (targets[k] - previous[i]) * frac
+                for part in moving_parts:
+                    part.apply_friction(1.0, 0.0)
+                for part in held:
+                    part.update_pivot()
+                step(dt)
+                for part in moving_parts:
+                    part.stop_reversal(1.0, 0.0)
+                for i, part in enumerate(held):
+                    force = part.pivot.impulse * inv_dt
+                    if force > resisted[i]:
+                        resisted[i] = force
+                        saturated[i] |= force >= _STALL_FORCE_FRACTION * part.pivot.max_force
+            total = 0.0
+            for i, (pin, targets) in enumerate(driven):
+                previous[i] = targets[k]
                 force = pin.impulse * inv_dt
+                total += force
                 if force > peak:
                     peak = force
                 if force >= _STALL_FORCE_FRACTION * pin.max_force and (
                     abs(_pin_length(pin) - pin.distance) > _STALL_LAG_M
                 ):
                     stalled = True
-            for part, limit in zip(held, limits, strict=True):
-                margin = limit - part.pivot.impulse * inv_dt
-                if margin < min_margin:
-                    min_margin = margin
-                if part.speed_m_s() > _SLIP_SPEED_M_S:
-                    slipped.add(part.name)
+            if total > peak_total:
+                peak_total = total
             if rec is not None:
                 rec.write(
-                    k, bodies, cylinders, held, limits, pans, inv_dt, self.layout.conveyor_x_m
+                    k,
+                    bodies,
+                    cylinders,
+                    held,
+                    limits,
+                    pressures,
+                    pans,
+                    inv_dt,
+                    self.layout.conveyor_x_m,
                 )
             if stalled:
                 steps = k + 1
                 break
         for body in bodies:  # pymunk moves positions at the start of the next step
             body.position = body.position + body.velocity * dt
+        slipped = tuple(
+            sorted(
+                part.name
+                for part, start, sat in zip(held, starts, saturated, strict=True)
+                if sat and (part.body.position - start).length > _SLIP_DISTANCE_M
+            )
+        )
+        margin_n = min((lim - f for lim, f in zip(limits, resisted, strict=True)), default=math.inf)
+        if group_margin:
+            margin = sum(limits) / peak_total - 1.0 if peak_total > 0 else math.inf
+        else:
+            margin = min(
+                (lim / f - 1.0 for lim, f in zip(limits, resisted, strict=True) if f > 0),
+                default=math.inf,
+            )
         return MoveResult(
-            duration_s=steps * dt,
+            duration_s=steps * self.dt_s,
             peak_cylinder_force_n=peak,
-            min_friction_margin_n=min_margin,
+            peak_total_force_n=peak_total,
+            min_friction_margin_n=margin_n,
+            friction_margin=margin,
             stalled=stalled,
             slipped=bool(slipped),
-            slipped_parts=tuple(sorted(slipped)),
+            slipped_parts=slipped,
             bodies=tuple(names),
             final_xy_m=np.array([tuple(b.position) for b in bodies]),
-            trace=None if rec is None else rec.freeze(steps, dt),
+            trace=None if rec is None else rec.freeze(steps, self.dt_s),
         )
+
+    def _setting_pressure_pa(self, part: FrictionPart) -> float:
+        """Base setting pressure of a TSR part; a platform's (weight over its plan area)."""
+        for rig in self.rigs:
+            if part is rig.support_1:
+                return rig.pressure_pa[0]
+            if part is rig.support_2:
+                return rig.pressure_pa[1]
+        return part.normal_n / (self.layout.platform_length_m * self.layout.section_width_m)
 
 
 def _pin_length(pin: pymunk.PinJoint) -> float:
@@ -549,7 +674,9 @@ def _still(
     return MoveResult(
         duration_s=float(duration_s),
         peak_cylinder_force_n=0.0,
+        peak_total_force_n=0.0,
         min_friction_margin_n=math.inf,
+        friction_margin=math.inf,
         stalled=False,
         slipped=False,
         slipped_parts=(),
@@ -566,6 +693,7 @@ class _FaceRecorder:
         self.v = np.zeros((n, n_bodies, 2))
         self.force = np.zeros((n, n_cyl))
         self.margin = np.zeros((n, n_held))
+        self.pressure = np.zeros((n, n_held))
         self.angle = np.zeros((n, n_pans))
         self.offset = np.zeros((n, n_pans))
 
@@ -576,6 +704,7 @@ class _FaceRecorder:
         cylinders: list[pymunk.PinJoint],
         held: list[FrictionPart],
         limits: list[float],
+        pressures: list[float],
         pans: list[pymunk.Body],
         inv_dt: float,
         conveyor_x_m: float,
@@ -586,6 +715,7 @@ class _FaceRecorder:
         self.margin[k] = [
             lim - p.pivot.impulse * inv_dt for p, lim in zip(held, limits, strict=True)
         ]
+        self.pressure[k] = pressures
         self.angle[k] = [p.angle for p in pans]
         self.offset[k] = [p.position.x - conveyor_x_m for p in pans]
 
@@ -596,6 +726,7 @@ class _FaceRecorder:
             v_m_s=self.v[:steps],
             cylinder_force_n=self.force[:steps],
             friction_margin_n=self.margin[:steps],
+            setting_pressure_pa=self.pressure[:steps],
             pan_angle_rad=self.angle[:steps],
             sbend_offset_m=self.offset[:steps],
         )

@@ -1,0 +1,120 @@
+"""The `physics` fidelity: tasks executed on the pymunk face world.
+
+Drives, conveyor pushes and platform pulls are stepped in :class:`FaceWorld`, whose
+bodies advance move by move across cycles; cuts, flits, bolting and end-support
+moves take FastExecutor's closed-form durations (the cutter and end supports move
+kinematically, without steps). Each move is stepped on its own when it starts; moves
+that overlap in time on the face do not act on each other.
+"""
+
+from __future__ import annotations
+
+from facesim.layout import FaceLayout
+from facesim.physics.face import (
+    AdvanceEndSupport,
+    AdvanceSupport,
+    FaceTrace,
+    FaceWorld,
+    MoveCutter,
+    MoveResult,
+    PullPlatform,
+    PushConveyor,
+)
+from facesim.plan.executor import FaceState, FastExecutor, Outcome
+from facesim.plan.tasks import Task, TaskKind
+from facesim.scenario import derived
+from facesim.scenario.schema import Scenario
+
+
+class PhysicsExecutor:
+    """Executor of the `physics` fidelity (the Executor protocol of facesim.plan.executor).
+
+    Args:
+        scenario: the scenario of the run.
+        layout: its face layout.
+        record_series: keep every stepped move's per-step arrays in ``series``.
+    """
+
+    def __init__(self, scenario: Scenario, layout: FaceLayout, record_series: bool = False) -> None:
+        self.scenario = scenario
+        self.layout = layout
+        self.fast = FastExecutor(scenario, layout)
+        self.world = FaceWorld(layout, scenario, scenario.run.dt_s)
+        self.record_series = record_series
+        self.series: list[tuple[Task, FaceTrace]] = []
+        self.pull_limit_n = derived.pull_limit_n(scenario)
+
+    def execute(self, task: Task, state: FaceState) -> Outcome:
+        """Outcome of ``task`` from ``state``, measured from pymunk where something moves."""
+        kind = task.kind
+        fast = self.fast
+        if kind is TaskKind.ADVANCE:
+            return self._advance(task, state)
+        if kind is TaskKind.PUSH:
+            tsrs = self.layout.tsrs_of_section(task.section)
+            result = self._run(task, PushConveyor(tsrs, fast.push_stroke_m(task)))
+            return Outcome(
+                result.duration_s,
+                result.peak_cylinder_force_n,
+                self.scenario.robots.conveyor.push_force_n,
+                result.friction_margin,
+                result.stalled,
+                result.slipped,
+            )
+        if kind is TaskKind.PULL:
+            result = self._run(task, PullPlatform(task.section, self.layout.web_depth_m))
+            return Outcome(
+                result.duration_s,
+                result.peak_total_force_n,
+                2 * self.pull_limit_n,
+                result.friction_margin,
+                result.stalled,
+                result.slipped,
+            )
+        if kind is TaskKind.CUT:
+            lay = self.layout
+            start = float(lay.section_y_start_m[task.section])
+            rightwards = self.world.cutter_y_m <= start + 1e-9
+            end = lay.section_y_end_m if rightwards else lay.section_y_start_m
+            self.world.run(MoveCutter(float(end[task.section]), cutting=True))
+            return Outcome(fast.cut_duration_s(task, state))
+        if kind is TaskKind.FLIT:
+            self.world.run(MoveCutter(0.0, cutting=False))
+            return Outcome(fast.flit_duration_s())
+        if kind is TaskKind.BOLT:
+            return Outcome(fast.bolt_duration_s())
+        side = 0 if task.side == "left" else 1
+        for index in (self.layout.end_support_side == side).nonzero()[0].tolist():
+            self.world.run(AdvanceEndSupport(index, self.layout.web_depth_m))
+        return fast.execute(task, state)
+
+    def _advance(self, task: Task, state: FaceState) -> Outcome:
+        """Drive one TSR part at its setpoint; the stationary part keeps its own pressure."""
+        tsr = self.layout.tsrs_of_section(task.section)[task.tsr]
+        moving = task.support
+        pressures = state.setting_pressure_pa[tsr]
+        rig = self.world.rigs[tsr]
+        rig.set_pressure(3 - moving, pressures[2 - moving])
+        stroke = self.layout.web_depth_m
+        if moving == 2:  # close the cylinders: support 1 may have crept back by solver residuals
+            stroke = min(stroke, rig.extension_m)
+        command = AdvanceSupport(tsr, moving, stroke, pressures[moving - 1])
+        result = self._run(task, command)
+        drive = self.scenario.robots.tsr.drive
+        tsr_params = self.scenario.robots.tsr
+        extra = drive.transition_s if moving == 1 else drive.reset_time_s
+        limit = tsr_params.thrust_limit_n if moving == 1 else self.pull_limit_n
+        return Outcome(
+            result.duration_s + extra,
+            result.peak_cylinder_force_n,
+            limit,
+            result.friction_margin,
+            result.stalled,
+            result.slipped,
+        )
+
+    def _run(self, task: Task, command: AdvanceSupport | PushConveyor | PullPlatform) -> MoveResult:
+        result = self.world.run(command, record=self.record_series)
+        if result.trace is not None:
+            self.series.append((task, result.trace))
+        return result

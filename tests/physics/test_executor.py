@@ -1,0 +1,70 @@
+"""PhysicsExecutor outcomes against FastExecutor, task by task (dt = 0.05 s)."""
+
+from __future__ import annotations
+
+import pytest
+
+from facesim.layout import FaceLayout
+from facesim.physics.executor import PhysicsExecutor
+from facesim.plan.executor import FaceState, FastExecutor
+from facesim.plan.tasks import Task, TaskKind
+from facesim.scenario import load_scenario
+from facesim.scenario.derived import setpoints_pa
+
+
+def _state(n_tsrs: int, stable_pa: float) -> FaceState:
+    return FaceState(
+        cut_depth_m=[0.8] * (n_tsrs // 2),
+        conveyor_offset_m=[0.0] * (n_tsrs // 2),
+        support_x_m=[[0.0, 0.0] for _ in range(n_tsrs)],
+        setting_pressure_pa=[[stable_pa, stable_pa] for _ in range(n_tsrs)],
+        cutter_y_m=0.0,
+        cutter_section=-1,
+        first_cut_of_pass=False,
+        cylinder_factor=[1.0] * n_tsrs,
+        friction_factor=[1.0] * (n_tsrs // 2),
+        pan_joint_ok=[True] * (n_tsrs // 2),
+    )
+
+
+@pytest.fixture(scope="module")
+def executors() -> tuple[PhysicsExecutor, FastExecutor, FaceState]:
+    scenario = load_scenario("scenarios/face_30m.toml")
+    layout = FaceLayout.from_scenario(scenario)
+    physics = PhysicsExecutor(scenario, layout, record_series=True)
+    return physics, FastExecutor(scenario, layout), _state(layout.n_tsrs, 0.2e6)
+
+
+def test_advance_matches_the_closed_form(executors) -> None:
+    physics, fast, state = executors
+    p12, p22 = setpoints_pa(physics.scenario)
+    for support, setpoint in ((1, p12), (2, p22)):
+        task = Task(0, TaskKind.ADVANCE, 3, tsr=0, support=support)
+        state.setting_pressure_pa[6][support - 1] = setpoint
+        got, want = physics.execute(task, state), fast.execute(task, state)
+        state.setting_pressure_pa[6][support - 1] = 0.2e6
+        assert got.duration_s == pytest.approx(want.duration_s)
+        assert got.force_peak_n == pytest.approx(want.force_peak_n, rel=5e-3)
+        assert got.force_limit_n == want.force_limit_n
+        assert got.friction_margin == pytest.approx(want.friction_margin, rel=1e-2)
+        assert not got.stalled and not got.slipped
+    assert physics.world.tsr_x_m()[6] == pytest.approx(
+        [physics.layout.support_1_x_m + 0.8, physics.layout.support_2_x_m + 0.8], abs=2e-3
+    )
+    task, trace = physics.series[-1]
+    assert task.support == 2 and trace.cylinder_force_n.shape == (1200, 1)
+    assert trace.setting_pressure_pa[0] == pytest.approx([0.2e6, p22])
+
+
+def test_pull_and_timed_tasks(executors) -> None:
+    physics, fast, state = executors
+    pull = Task(0, TaskKind.PULL, 1)
+    got, want = physics.execute(pull, state), fast.execute(pull, state)
+    assert got.duration_s == want.duration_s == 60.0
+    assert got.force_peak_n == pytest.approx(want.force_peak_n, rel=1e-3)
+    assert got.force_limit_n == want.force_limit_n
+    assert got.friction_margin == pytest.approx(want.friction_margin, rel=1e-2)
+    for kind in (TaskKind.CUT, TaskKind.BOLT, TaskKind.FLIT):
+        task = Task(0, kind, 2 if kind is TaskKind.CUT else -1)
+        assert physics.execute(task, state).duration_s == fast.execute(task, state).duration_s
+    assert physics.world.cutter_y_m == 0.0  # the flit took it back to the left end
