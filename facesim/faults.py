@@ -38,6 +38,8 @@ if TYPE_CHECKING:
 
 #: Relative gap between a measured and a predicted force that reveals a friction change.
 FRICTION_DETECTION_GAP = 0.02
+#: A move that stalls with no fault behind it is retried this often, then held.
+MAX_UNEXPLAINED_RETRIES = 3
 #: Soft floor: the pressures are reset to this fraction of the lowered p_max.
 SOFT_FLOOR_MARGIN = 0.98
 
@@ -65,6 +67,7 @@ class FaultManager:
         self.stalls: dict[int, FaultSpec] = {}  # tsr → the stall fault
         self.broken_joints: dict[int, FaultSpec] = {}  # section → the pan-joint fault
         self.wet: dict[int, FaultSpec] = {}  # section → undetected wet-floor fault
+        self.unexplained_stalls: Counter[Task] = Counter()
         for spec in sim.scenario.faults:
             if spec.trigger == "time":
                 at_s = spec.at_h * 3600.0
@@ -175,11 +178,22 @@ class FaultManager:
                 if spec and spec.kind == "pan_joint"
                 else ("moving cylinder stalled")
             )
-            repair_s = spec.mttr_h * 3600.0 if spec is not None else 0.0
             if spec is not None:
+                repair_s = spec.mttr_h * 3600.0
                 self._detected(spec, group, f"{task.id}: {what}; waiting for repair")
             else:
-                sim.log("error", group, f"{task.id}: stalled; retrying")
+                self.unexplained_stalls[task] += 1
+                sim.refusals["move_stalled"] += 1
+                if self.unexplained_stalls[task] > MAX_UNEXPLAINED_RETRIES:
+                    sim.log(
+                        "error",
+                        group,
+                        f"{task.id}: stalled {MAX_UNEXPLAINED_RETRIES + 1} "
+                        "times with no fault found; the move is held",
+                    )
+                    return True
+                repair_s = sim.scenario.robots.tsr.drive.reset_time_s
+                sim.log("warning", group, f"{task.id}: stalled; retrying after {repair_s:.0f} s")
             sim.hold_robot(group, repair_s)
             sim.schedule(sim.t + repair_s, lambda: self._repair_stall(task, spec))
             return True

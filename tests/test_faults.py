@@ -162,3 +162,40 @@ def test_random_faults_are_seeded() -> None:
     times = lambda r: [e.t_s for e in r.events if "fault detected" in e.text]  # noqa: E731
     assert times(a) == times(b)
     assert times(a) != times(c)
+
+
+class _StallFirstPushes:
+    """A fast executor whose first ``n`` pushes stall, with no fault behind them."""
+
+    def __init__(self, sim_scenario: Scenario, n: int) -> None:
+        from facesim.layout import FaceLayout
+        from facesim.plan.executor import FastExecutor
+
+        self.fast = FastExecutor(sim_scenario, FaceLayout.from_scenario(sim_scenario))
+        self.left = n
+
+    def execute(self, task, state):  # noqa: ANN001, ANN201 - the Executor protocol
+        from dataclasses import replace
+
+        outcome = self.fast.execute(task, state)
+        if task.kind is TaskKind.PUSH and self.left > 0:
+            self.left -= 1
+            return replace(outcome, stalled=True)
+        return outcome
+
+
+@pytest.mark.parametrize(("stalls", "held"), [(2, False), (4, True)])
+def test_unexplained_stall_is_retried_then_held(stalls: int, held: bool) -> None:
+    from facesim.sim import Simulation, run_simulation
+
+    scenario = _scenario()
+    sim = run_simulation(Simulation(scenario, _StallFirstPushes(scenario, stalls)), 2.0)
+    first = [r for r in sim.records if r.task.kind is TaskKind.PUSH][0].task
+    attempts = [r for r in sim.records if r.task == first]
+    assert [r.outcome.stalled for r in attempts][:stalls] == [True] * stalls
+    assert sim.refusals["move_stalled"] == stalls
+    back_off = scenario.robots.tsr.drive.reset_time_s
+    for before, after in zip(attempts, attempts[1:], strict=False):
+        assert after.start_s >= before.end_s + back_off - 1e-9
+    assert any(not r.outcome.stalled for r in attempts) is not held
+    assert any("the move is held" in e.text for e in sim.events) is held

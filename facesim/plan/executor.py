@@ -73,6 +73,11 @@ class FastExecutor:
         self.profile = derived.profile(scenario)
         self.pull_limit_n = derived.pull_limit_n(scenario)
         self.stable_pa = robots.tsr.drive.stable_pressure_pa
+        # Constant over a run: computed once, since the gates ask for them at every event.
+        self.group_holding_n = derived.group_holding_force_n(scenario)
+        self.platform_friction_n = derived.platform_friction_n(scenario)
+        self.conveyor_push_n = derived.conveyor_push_n(scenario)
+        self.push_holding_n = float(breakaway_force(robots.tsr.model, 1, self.stable_pa))
 
     def cut_duration_s(self, task: Task, state: FaceState) -> float:
         """Sump (first section of a pass) plus the section, and its end zone at a face end."""
@@ -132,8 +137,8 @@ class FastExecutor:
         With a broken pan joint the pans cannot follow: the push stalls at its limit.
         """
         conv = self.scenario.robots.conveyor
-        force = derived.conveyor_push_n(self.scenario)
-        holding = float(breakaway_force(self.tsr.model, 1, self.stable_pa))
+        force = self.conveyor_push_n
+        holding = self.push_holding_n
         if not state.pan_joint_ok[task.section]:
             return Outcome(
                 self.scenario.robots.tsr.drive.ramp_s,
@@ -155,10 +160,10 @@ class FastExecutor:
 
     def pull_outcome(self, friction_factor: float = 1.0) -> Outcome:
         """Platform pull by the group's cylinders against the group's static friction."""
-        force = friction_factor * derived.platform_friction_n(self.scenario) + (
+        force = friction_factor * self.platform_friction_n + (
             self.scenario.robots.platform.mass_kg * self.profile.accel
         )
-        holding = friction_factor * derived.group_holding_force_n(self.scenario)
+        holding = friction_factor * self.group_holding_n
         return Outcome(
             self.scenario.robots.platform.pull_duration_s,
             force,

@@ -7,7 +7,7 @@ platform, bolt, move an end support, flit the cutter back.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import StrEnum
 
 import networkx as nx
@@ -43,6 +43,15 @@ class Task:
     support: int = 0
     passno: int = 0
     side: str = ""
+    _hash: int = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        # Tasks key every dict and set of the event loop: hash once, not at every lookup.
+        key = (self.cycle, self.kind, self.section, self.tsr, self.support, self.passno, self.side)
+        object.__setattr__(self, "_hash", hash(key))
+
+    def __hash__(self) -> int:
+        return self._hash
 
     @property
     def id(self) -> str:
