@@ -13,85 +13,22 @@ import itertools
 import os
 from collections import Counter
 from collections.abc import Callable
-from dataclasses import dataclass, field
 
 import networkx as nx
 import numpy as np
 
 from facesim.faults import FaultManager
+from facesim.invariants import check_invariants
 from facesim.layout import FaceLayout, sbend_min_length_m
 from facesim.model import pressure_window
 from facesim.plan.executor import Executor, FaceState, FastExecutor, Outcome
 from facesim.plan.tasks import Task, TaskKind, cut_order, cycle_graph, robot_ids
+from facesim.records import Event, ExposureTrack, TaskRecord
 from facesim.scenario import derived
 from facesim.scenario.schema import Scenario
 
 #: Safety factor below which a stationary part's friction margin refuses a move.
 MIN_FRICTION_MARGIN = 0.0
-
-
-@dataclass(frozen=True)
-class TaskRecord:
-    """One executed task: who did what, when, with which forces (a step record)."""
-
-    task: Task
-    robots: tuple[str, ...]
-    ready_s: float  # all predecessors done
-    start_s: float
-    end_s: float
-    waited_on: str  # what held the start after ready: a gate, a busy robot, or ""
-    outcome: Outcome
-    fault_s: float  # repair time added by a random delay
-
-
-@dataclass(frozen=True)
-class Event:
-    """A log line: gate refusals, faults, cycle ends."""
-
-    t_s: float
-    level: str  # "info", "warning", "error"
-    robot: str
-    text: str
-
-
-@dataclass
-class ExposureTrack:
-    """Unsupported cut roof: strips of one TSR width and one web, cut but not yet under
-    an advanced support 1."""
-
-    strip_area_m2: float
-    open_since: dict[tuple[int, int], float] = field(default_factory=dict)  # (cycle, tsr)
-    area_m2: float = 0.0
-    max_area_m2: float = 0.0
-    max_duration_s: float = 0.0
-    total_m2s: float = 0.0
-    last_t: float = 0.0
-    series: list[tuple[float, float]] = field(default_factory=list)
-
-    def _integrate(self, t: float) -> None:
-        self.total_m2s += self.area_m2 * (t - self.last_t)
-        self.last_t = t
-
-    def open(self, key: tuple[int, int], t: float) -> None:
-        """A strip is cut."""
-        self._integrate(t)
-        self.open_since[key] = t
-        self.area_m2 += self.strip_area_m2
-        self.max_area_m2 = max(self.max_area_m2, self.area_m2)
-        self.series.append((t, self.area_m2))
-
-    def close(self, key: tuple[int, int], t: float) -> None:
-        """A strip comes under support 1."""
-        self._integrate(t)
-        self.max_duration_s = max(self.max_duration_s, t - self.open_since.pop(key))
-        self.area_m2 -= self.strip_area_m2
-        self.series.append((t, self.area_m2))
-
-    def finish(self, t: float) -> None:
-        """Close the books at the end of the run (open strips count as they stand)."""
-        self._integrate(t)
-        for since in self.open_since.values():
-            self.max_duration_s = max(self.max_duration_s, t - since)
 
 
 class Simulation:
@@ -555,41 +492,3 @@ def run_simulation(
 def face_advance_m(sim: Simulation) -> float:
     """Face advance in m: the mean advance of the TSRs' support 2."""
     return float(np.mean([x[1] for x in sim.state.support_x_m]))
-
-
-class InvariantError(AssertionError):
-    """The simulation reached a state that cannot be physical."""
-
-
-def check_invariants(sim: Simulation) -> None:
-    """Debug checks (``FACESIM_DEBUG=1``, on in the tests): finite state, no part past its
-    stroke, no conveyor past the cut, contact pressures within p_max unless a soft-floor
-    fault lowered it, support 1 never behind support 2."""
-    st = sim.state
-    values = np.array(
-        [
-            *st.cut_depth_m,
-            *st.conveyor_offset_m,
-            *np.ravel(st.support_x_m),
-            *np.ravel(st.setting_pressure_pa),
-            st.cutter_y_m,
-            sim.t,
-        ]
-    )
-    if not np.all(np.isfinite(values)):
-        raise InvariantError(f"t = {sim.t}: NaN or inf in the face state")
-    stroke = sim.scenario.robots.tsr.stroke_m
-    for tsr, (x1, x2) in enumerate(st.support_x_m):
-        if not -1e-9 <= x1 - x2 <= stroke + 1e-9:
-            raise InvariantError(f"t = {sim.t}: TSR {tsr} extended {x1 - x2} m, stroke {stroke}")
-        section = int(sim.layout.tsr_section[tsr])
-        p_max = sim.p_max_by_section[section]
-        if section not in sim.halted_sections and max(st.setting_pressure_pa[tsr]) > p_max * (
-            1 + 1e-9
-        ):
-            raise InvariantError(f"t = {sim.t}: TSR {tsr} presses the floor above p_max")
-        if x1 > st.conveyor_offset_m[section] + 1e-9:
-            raise InvariantError(f"t = {sim.t}: TSR {tsr} support 1 ahead of its conveyor")
-    for section, (offset, cut) in enumerate(zip(st.conveyor_offset_m, st.cut_depth_m, strict=True)):
-        if offset > cut + 1e-9:
-            raise InvariantError(f"t = {sim.t}: conveyor of section {section} past the cut")

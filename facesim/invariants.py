@@ -1,0 +1,48 @@
+"""Debug invariants of the simulation (``FACESIM_DEBUG=1``; on in the tests)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from facesim.sim import Simulation
+
+
+class InvariantError(AssertionError):
+    """The simulation reached a state that cannot be physical."""
+
+
+def check_invariants(sim: Simulation) -> None:
+    """Debug checks (``FACESIM_DEBUG=1``, on in the tests): finite state, no part past its
+    stroke, no conveyor past the cut, contact pressures within p_max unless a soft-floor
+    fault lowered it, support 1 never behind support 2."""
+    st = sim.state
+    values = np.array(
+        [
+            *st.cut_depth_m,
+            *st.conveyor_offset_m,
+            *np.ravel(st.support_x_m),
+            *np.ravel(st.setting_pressure_pa),
+            st.cutter_y_m,
+            sim.t,
+        ]
+    )
+    if not np.all(np.isfinite(values)):
+        raise InvariantError(f"t = {sim.t}: NaN or inf in the face state")
+    stroke = sim.scenario.robots.tsr.stroke_m
+    for tsr, (x1, x2) in enumerate(st.support_x_m):
+        if not -1e-9 <= x1 - x2 <= stroke + 1e-9:
+            raise InvariantError(f"t = {sim.t}: TSR {tsr} extended {x1 - x2} m, stroke {stroke}")
+        section = int(sim.layout.tsr_section[tsr])
+        p_max = sim.p_max_by_section[section]
+        if section not in sim.halted_sections and max(st.setting_pressure_pa[tsr]) > p_max * (
+            1 + 1e-9
+        ):
+            raise InvariantError(f"t = {sim.t}: TSR {tsr} presses the floor above p_max")
+        if x1 > st.conveyor_offset_m[section] + 1e-9:
+            raise InvariantError(f"t = {sim.t}: TSR {tsr} support 1 ahead of its conveyor")
+    for section, (offset, cut) in enumerate(zip(st.conveyor_offset_m, st.cut_depth_m, strict=True)):
+        if offset > cut + 1e-9:
+            raise InvariantError(f"t = {sim.t}: conveyor of section {section} past the cut")
