@@ -9,8 +9,9 @@ from typing import Any
 
 from facesim.errors import UserInputError
 from facesim.kpi import compute_kpis
+from facesim.records import Event, TaskRecord
 from facesim.scenario.schema import Scenario
-from facesim.sim import Event, Policy, Simulation, TaskRecord, run_simulation, scheduler_policy
+from facesim.sim import Policy, Simulation, run_simulation, scheduler_policy
 
 FIDELITIES = ("physics", "fast")
 

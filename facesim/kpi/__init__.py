@@ -10,7 +10,8 @@ import networkx as nx
 import numpy as np
 
 from facesim.plan.tasks import TaskKind
-from facesim.sim import Simulation, TaskRecord, face_advance_m
+from facesim.records import TaskRecord
+from facesim.sim import Simulation, face_advance_m
 
 SHIFT_H = 8.0
 DAY_H = 24.0

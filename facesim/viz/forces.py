@@ -16,9 +16,9 @@ import numpy as np
 
 from facesim.model import breakaway_force, drive_force
 from facesim.plan.tasks import TaskKind
+from facesim.records import TaskRecord
 from facesim.scenario import derived
 from facesim.scenario.schema import Scenario
-from facesim.sim import TaskRecord
 
 
 @dataclass(frozen=True)

@@ -16,8 +16,8 @@ import numpy as np
 
 from facesim.layout import FaceLayout
 from facesim.plan.tasks import TaskKind, cut_order
+from facesim.records import TaskRecord
 from facesim.scenario.schema import Scenario
-from facesim.sim import TaskRecord
 
 
 class State(IntEnum):

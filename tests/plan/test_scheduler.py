@@ -8,7 +8,8 @@ import pytest
 
 from facesim import load_scenario, simulate
 from facesim.plan.tasks import Task, TaskKind
-from facesim.sim import Simulation, TaskRecord, run_simulation
+from facesim.records import TaskRecord
+from facesim.sim import Simulation, run_simulation
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 
