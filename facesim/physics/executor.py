@@ -5,6 +5,13 @@ bodies advance move by move across cycles; cuts, flits, bolting and end-support
 moves take FastExecutor's closed-form durations (the cutter and end supports move
 kinematically, without steps). Each move is stepped on its own when it starts; moves
 that overlap in time on the face do not act on each other.
+
+The fault fields of the FaceState act on the world before each move: a TSR's
+``cylinder_factor`` scales its moving cylinders' force limit (a stall fault stalls in
+pymunk), a section's ``friction_factor`` scales fs and fd of its TSR parts and
+platform (a wet floor lowers the measured forces). A broken pan joint
+(``pan_joint_ok`` False) is not stepped: a chain that cannot transmit the push is the
+fast executor's stalled push.
 """
 
 from __future__ import annotations
@@ -43,6 +50,7 @@ class PhysicsExecutor:
         self.record_series = record_series
         self.series: list[tuple[Task, FaceTrace]] = []
         self.pull_limit_n = derived.pull_limit_n(scenario)
+        self._friction = [1.0] * layout.n_sections
 
     def execute(self, task: Task, state: FaceState) -> Outcome:
         """Outcome of ``task`` from ``state``, measured from pymunk where something moves."""
@@ -51,17 +59,9 @@ class PhysicsExecutor:
         if kind is TaskKind.ADVANCE:
             return self._advance(task, state)
         if kind is TaskKind.PUSH:
-            tsrs = self.layout.tsrs_of_section(task.section)
-            result = self._run(task, PushConveyor(tsrs, fast.push_stroke_m(task)))
-            return Outcome(
-                result.duration_s,
-                result.peak_cylinder_force_n,
-                self.scenario.robots.conveyor.push_force_n,
-                result.friction_margin,
-                result.stalled,
-                result.slipped,
-            )
+            return self._push(task, state)
         if kind is TaskKind.PULL:
+            self._set_friction(task.section, state)
             result = self._run(task, PullPlatform(task.section, self.layout.web_depth_m))
             return Outcome(
                 result.duration_s,
@@ -88,6 +88,29 @@ class PhysicsExecutor:
             self.world.run(AdvanceEndSupport(index, self.layout.web_depth_m))
         return fast.execute(task, state)
 
+    def _push(self, task: Task, state: FaceState) -> Outcome:
+        """Push the section's pans from the state's conveyor line by one push stroke.
+
+        A broken pan joint cannot transmit the push: that is the fast executor's
+        stalled push, and nothing is stepped.
+        """
+        if not state.pan_joint_ok[task.section]:
+            return self.fast.push_outcome(task, state)
+        command = PushConveyor(
+            self.layout.tsrs_of_section(task.section),
+            self.fast.push_stroke_m(task),
+            from_offset_m=state.conveyor_offset_m[task.section],
+        )
+        result = self._run(task, command)
+        return Outcome(
+            result.duration_s,
+            result.peak_cylinder_force_n,
+            self.scenario.robots.conveyor.push_force_n,
+            result.friction_margin,
+            result.stalled,
+            result.slipped,
+        )
+
     def _advance(self, task: Task, state: FaceState) -> Outcome:
         """Drive one TSR part at its setpoint; the stationary part keeps its own pressure."""
         tsr = self.layout.tsrs_of_section(task.section)[task.tsr]
@@ -95,6 +118,8 @@ class PhysicsExecutor:
         pressures = state.setting_pressure_pa[tsr]
         rig = self.world.rigs[tsr]
         rig.set_pressure(3 - moving, pressures[2 - moving])
+        self.world.set_cylinder_factor(tsr, state.cylinder_factor[tsr])
+        self._set_friction(task.section, state)
         stroke = self.layout.web_depth_m
         if moving == 2:  # close the cylinders: support 1 may have crept back by solver residuals
             stroke = min(stroke, rig.extension_m)
@@ -102,8 +127,11 @@ class PhysicsExecutor:
         result = self._run(task, command)
         drive = self.scenario.robots.tsr.drive
         tsr_params = self.scenario.robots.tsr
-        extra = drive.transition_s if moving == 1 else drive.reset_time_s
-        limit = tsr_params.thrust_limit_n if moving == 1 else self.pull_limit_n
+        limit = state.cylinder_factor[tsr] * (
+            tsr_params.thrust_limit_n if moving == 1 else self.pull_limit_n
+        )
+        # A stalled drive stops where it stalled; a finished one then changes over.
+        extra = 0.0 if result.stalled else drive.transition_s if moving == 1 else drive.reset_time_s
         return Outcome(
             result.duration_s + extra,
             result.peak_cylinder_force_n,
@@ -112,6 +140,12 @@ class PhysicsExecutor:
             result.stalled,
             result.slipped,
         )
+
+    def _set_friction(self, section: int, state: FaceState) -> None:
+        factor = state.friction_factor[section]
+        if factor != self._friction[section]:
+            self.world.set_friction_factor(section, factor)
+            self._friction[section] = factor
 
     def _run(self, task: Task, command: AdvanceSupport | PushConveyor | PullPlatform) -> MoveResult:
         result = self.world.run(command, record=self.record_series)

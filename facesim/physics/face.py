@@ -17,12 +17,15 @@ idle face costs nothing and a step costs the same on a 15 m and a 200 m face.
   the push is stepped in sub-steps. pymunk's RotaryLimitJoint acts only once a joint
   is past its limit, so the limit in the solver sits ``_LIMIT_INSET`` inside the
   articulation limit: the correction lands within it.
-- A push cylinder joins each TSR's support 1 to its pan, and keeps its commanded
-  extension: a push extends it by the stroke from there, an advance of support 1
-  closes it by the advance. Pulling cylinders join each TSR's support 2 to its
-  section's platform, a friction part on the floor that may yaw, so the two parallel
-  cylinders share its pull equally (with the yaw locked the split is statically
-  indeterminate and pymunk loads one cylinder more than the other).
+- A push cylinder joins each TSR's support 1 to its pan. A push brings the pans to
+  an absolute conveyor line (their offset from the initial line): each cylinder
+  extends from wherever it is to what puts its pan on the line, so a pan the S-bend
+  of a neighbour's push dragged ahead needs less, and the extension is always the
+  geometry (an advance of support 1 closes it by the advance). Pulling cylinders
+  join each TSR's support 2 to its section's platform, a friction part on the floor
+  that may yaw, so the two parallel cylinders share its pull equally (with the yaw
+  locked the split is statically indeterminate and pymunk loads one cylinder more
+  than the other).
 - A set part has slipped when its friction saturated and it slid more than
   ``_SLIP_DISTANCE_M`` during a command: the iterative solver lets a part that holds
   well within its friction creep by solver residuals, which is not a slip.
@@ -34,7 +37,6 @@ idle face costs nothing and a step costs the same on a 15 m and a 200 m face.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 import pymunk
@@ -42,8 +44,21 @@ import pymunk
 from facesim.errors import UserInputError
 from facesim.layout import FaceLayout
 from facesim.model import drive_profile, floor_max_pressure
+from facesim.physics.commands import (
+    AdvanceEndSupport,
+    AdvanceSupport,
+    Command,
+    Hold,
+    MoveCutter,
+    MoveResult,
+    PullPlatform,
+    PushConveyor,
+    still_result,
+)
 from facesim.physics.parts import FrictionPart, make_cylinder
+from facesim.physics.trace import FaceRecorder, FaceTrace
 from facesim.physics.tsr import SOLVER_ITERATIONS, TsrRig
+from facesim.scenario.schema import Scenario
 
 __all__ = [
     "AdvanceEndSupport",
@@ -57,7 +72,6 @@ __all__ = [
     "PullPlatform",
     "PushConveyor",
 ]
-from facesim.scenario.schema import Scenario
 
 _STALL_FORCE_FRACTION = 0.999
 _STALL_LAG_M = 1e-3
@@ -68,106 +82,6 @@ _LIMIT_INSET = 0.97  # solver limit / articulation limit; measured overshoot sta
 _PUSH_SUBSTEPS = 2
 _LIMIT_MAX_BIAS_RAD_S = 1e-3  # undo an overshoot gently, not by a force spike at the next push
 _PUSH_ITERATIONS = 20
-
-
-@dataclass(frozen=True)
-class PushConveyor:
-    """Push the conveyor with the push cylinders of ``tsrs`` by ``stroke_m`` together.
-
-    ``locked_tsrs`` keep their push cylinders locked; every other cylinder floats.
-    """
-
-    tsrs: tuple[int, ...]
-    stroke_m: float
-    locked_tsrs: tuple[int, ...] = ()
-
-
-@dataclass(frozen=True)
-class AdvanceSupport:
-    """Advance support 1 or 2 of TSR ``tsr``; ``pressure_pa`` None takes the drive setpoint."""
-
-    tsr: int
-    support: int
-    stroke_m: float
-    pressure_pa: float | None = None
-
-
-@dataclass(frozen=True)
-class PullPlatform:
-    """Pull the platform of ``section`` forward by ``stroke_m`` with its TSR group."""
-
-    section: int
-    stroke_m: float
-
-
-@dataclass(frozen=True)
-class MoveCutter:
-    """Move the cutter along the conveyor to ``y_m``, cutting (slow) or flitting (fast)."""
-
-    y_m: float
-    cutting: bool = True
-
-
-@dataclass(frozen=True)
-class AdvanceEndSupport:
-    """Advance end support ``index`` by ``stroke_m`` (a fixed-duration move)."""
-
-    index: int
-    stroke_m: float
-
-
-@dataclass(frozen=True)
-class Hold:
-    """Everything stays set for ``duration_s``."""
-
-    duration_s: float
-
-
-Command = PushConveyor | AdvanceSupport | PullPlatform | MoveCutter | AdvanceEndSupport | Hold
-
-
-@dataclass(frozen=True, eq=False)
-class FaceTrace:
-    """Per-step arrays of one command; row k is the state after step k (SI units).
-
-    ``xy_m``/``v_m_s`` are (steps, bodies, 2) for ``MoveResult.bodies``; cylinder forces
-    are per driven cylinder; margins (fs·N − holding force) and base setting
-    pressures per set part; pan angles and the S-bend offset (pan x minus conveyor
-    line) per pan in the command. An advance has one cylinder, its stationary part's
-    margin and both parts' pressures (support 1, support 2).
-    """
-
-    t_s: np.ndarray
-    xy_m: np.ndarray
-    v_m_s: np.ndarray
-    cylinder_force_n: np.ndarray
-    friction_margin_n: np.ndarray
-    setting_pressure_pa: np.ndarray
-    pan_angle_rad: np.ndarray
-    sbend_offset_m: np.ndarray
-
-
-@dataclass(frozen=True, eq=False)
-class MoveResult:
-    """Compact outcome of one command.
-
-    ``peak_cylinder_force_n`` is the largest force of one driven cylinder,
-    ``peak_total_force_n`` the largest sum over the driven cylinders on one step;
-    ``friction_margin`` is the set parts' static friction over the largest force they
-    resisted, minus one (per part, the least; a pull counts the group together).
-    """
-
-    duration_s: float
-    peak_cylinder_force_n: float
-    peak_total_force_n: float
-    min_friction_margin_n: float
-    friction_margin: float
-    stalled: bool
-    slipped: bool
-    slipped_parts: tuple[str, ...]
-    bodies: tuple[str, ...]
-    final_xy_m: np.ndarray
-    trace: FaceTrace | None = None
 
 
 class FaceWorld:
@@ -228,7 +142,7 @@ class FaceWorld:
             local_y = float(layout.tsr_y_m[j]) - pan.position.y
             self.push_rams.append(make_cylinder(rig.support_1.body, pan, (0, 0), (0, local_y)))
         self.push_closed_m = [_pin_length(ram) for ram in self.push_rams]
-        self.push_extension_m = [0.0] * len(self.push_rams)  # commanded, per TSR
+        self.push_line_m = [0.0] * len(self.push_rams)  # conveyor line last pushed to, per TSR
         plat = robots.platform
         self.platforms = []
         for s, y in enumerate(layout.section_y_centre_m.tolist()):
@@ -275,6 +189,25 @@ class FaceWorld:
         """Advance of every pan's centre from the initial conveyor line, in m."""
         return self.pan_xy_m()[:, 0] - self.layout.conveyor_x_m
 
+    @property
+    def push_extension_m(self) -> list[float]:
+        """Extension in m of every TSR's push cylinder (support 1 to its pan)."""
+        return [
+            _pin_length(ram) - closed
+            for ram, closed in zip(self.push_rams, self.push_closed_m, strict=True)
+        ]
+
+    def set_cylinder_factor(self, tsr: int, factor: float) -> None:
+        """Leave ``factor`` of TSR ``tsr``'s moving-cylinder force (a stall fault)."""
+        self._tsr(tsr).cylinder_factor = factor
+
+    def set_friction_factor(self, section: int, factor: float) -> None:
+        """Scale fs and fd of ``section``'s TSR parts and platform by ``factor`` (a wet floor)."""
+        for j in self.layout.tsrs_of_section(section):
+            self.rigs[j].support_1.scale_friction(factor)
+            self.rigs[j].support_2.scale_friction(factor)
+        self.platforms[section].scale_friction(factor)
+
     def platform_x_m(self) -> np.ndarray:
         """x of every platform's centre."""
         return np.array([p.body.position.x for p in self.platforms])
@@ -301,7 +234,7 @@ class FaceWorld:
         if isinstance(command, Hold):
             if not (math.isfinite(command.duration_s) and command.duration_s >= 0):
                 raise UserInputError("duration_s", f"a time >= 0 s, got {command.duration_s!r}")
-            return _still(command.duration_s)
+            return still_result(command.duration_s)
         raise UserInputError("command", f"a face command, got {command!r}")
 
     def _tsr(self, j: int) -> TsrRig:
@@ -318,9 +251,6 @@ class FaceWorld:
                 drive.support_1_pressure_pa if cmd.support == 1 else drive.support_2_pressure_pa
             )
         res = rig.drive(self.space, self.dt_s, cmd.support, cmd.stroke_m, pressure, record=record)
-        if cmd.support == 1:
-            ext = self.push_extension_m
-            ext[cmd.tsr] = max(0.0, ext[cmd.tsr] - res.travel_m)
         part = rig.part(cmd.support)
         trace = None
         if res.trace is not None:
@@ -364,24 +294,31 @@ class FaceWorld:
             raise UserInputError("tsrs", "at least one TSR to push, got none")
         for j in (*cmd.tsrs, *cmd.locked_tsrs):
             self._tsr(j)
-        reach = max(self.push_extension_m[j] for j in cmd.tsrs) + stroke
-        if not (math.isfinite(stroke) and stroke > 0 and reach <= conv.push_stroke_m + 1e-9):
+        if not (math.isfinite(stroke) and stroke > 0):
+            raise UserInputError("stroke_m", f"a push > 0 m, got {stroke!r}")
+        start_line = cmd.from_offset_m
+        if start_line is None:
+            start_line = max(self.push_line_m[j] for j in cmd.tsrs)
+        line = start_line + stroke
+        # The cylinder's extension is what is left between support 1 and the pan's target.
+        s1_x0 = self.layout.support_1_x_m
+        reach = max(line - (self.rigs[j].support_1.body.position.x - s1_x0) for j in cmd.tsrs)
+        if not (math.isfinite(line) and reach <= conv.push_stroke_m + 1e-9):
             raise UserInputError(
                 "stroke_m",
-                f"a push > 0 m that keeps the push cylinders within {conv.push_stroke_m} m "
-                f"(push-cylinder stroke), got {stroke!r}",
+                f"a push that keeps the push cylinders within {conv.push_stroke_m} m "
+                f"(push-cylinder stroke): the pans would need {reach:.4g} m, "
+                f"from offset {start_line!r} by {stroke!r}",
             )
         duration = stroke / conv.push_speed_m_per_s
         pushed_pans = sorted({int(self.layout.tsr_pan[j]) for j in cmd.tsrs})
-        lo = max(0, pushed_pans[0] - self._window)
-        hi = min(len(self.pans), pushed_pans[-1] + self._window + 1)
+        window = self.push_window(cmd.tsrs)
+        lo, hi = window.start, window.stop
         for j in cmd.locked_tsrs:
             if not lo <= int(self.layout.tsr_pan[j]) < hi:
                 raise UserInputError(
                     "locked_tsrs", f"TSRs whose pans are within the push, got {j!r}"
                 )
-        for j in cmd.tsrs:
-            self.push_extension_m[j] += stroke
         space = self.space
         space.iterations = _PUSH_ITERATIONS
         pans = self.pans[lo:hi]
@@ -398,7 +335,7 @@ class FaceWorld:
             start = _pin_length(ram)
             ram.distance = start
             if j in cmd.tsrs:
-                target = max(start, self.push_closed_m[j] + self.push_extension_m[j])
+                target = max(start, self._push_target_m(j, line))
                 driven.append((ram, (start + (target - start) * share).tolist()))
             rams.append(ram)
             part = self.rigs[j].support_1
@@ -442,10 +379,24 @@ class FaceWorld:
             self.pans[i].angular_velocity = 0.0
             self.pan_friction[i][0].a.position = self.pans[i].position
         space.iterations = SOLVER_ITERATIONS
-        for j in cmd.tsrs:  # a stalled cylinder keeps the extension it reached
-            reached = _pin_length(self.push_rams[j]) - self.push_closed_m[j]
-            self.push_extension_m[j] = min(self.push_extension_m[j], max(0.0, reached))
+        if not result.stalled:  # a stalled push leaves the line where it was
+            for j in cmd.tsrs:
+                self.push_line_m[j] = line
         return result
+
+    def push_window(self, tsrs: tuple[int, ...]) -> range:
+        """Indices of the pans a push by ``tsrs`` steps: one S-bend and two pans either side."""
+        pans = [int(self.layout.tsr_pan[j]) for j in tsrs]
+        return range(
+            max(0, min(pans) - self._window), min(len(self.pans), max(pans) + self._window + 1)
+        )
+
+    def _push_target_m(self, j: int, line_m: float) -> float:
+        """Push-cylinder length of TSR ``j`` that puts its pan's anchor on ``line_m``."""
+        ram = self.push_rams[j]
+        support = ram.a.position
+        anchor = ram.b.local_to_world(ram.anchor_b)
+        return math.hypot(self.layout.conveyor_x_m + line_m - support.x, anchor.y - support.y)
 
     def _chain_edges(self, lo: int, hi: int) -> list[pymunk.Constraint]:
         """Hold the chain's ends within a push across the face, free along it, limited in yaw."""
@@ -530,7 +481,7 @@ class FaceWorld:
         ) / 60
         duration = abs(cmd.y_m - self.cutter.position.y) / speed
         self.cutter.position = (self.cutter.position.x, cmd.y_m)
-        return _still(duration, ("cutter",), np.array([tuple(self.cutter.position)]))
+        return still_result(duration, ("cutter",), np.array([tuple(self.cutter.position)]))
 
     def _end_support(self, cmd: AdvanceEndSupport) -> MoveResult:
         n = self.layout.n_end_supports
@@ -542,7 +493,7 @@ class FaceWorld:
         y = float(self.layout.end_support_y_centre_m[cmd.index])
         xy = np.array([[self.end_support_x_m[cmd.index], y]])
         duration = self.scenario.robots.end_supports.move_time_s
-        return _still(duration, (f"end_support{cmd.index}",), xy)
+        return still_result(duration, (f"end_support{cmd.index}",), xy)
 
     def _step(
         self,
@@ -575,9 +526,7 @@ class FaceWorld:
         fractions = [(s + 1) / substeps for s in range(substeps)]
         peak = peak_total = 0.0
         stalled = False
-        rec = (
-            _FaceRecorder(n, len(bodies), len(cylinders), len(held), len(pans)) if record else None
-        )
+        rec = FaceRecorder(n, len(bodies), len(cylinders), len(held), len(pans)) if record else None
         steps = n
         for k in range(n):
             for frac in fractions:
@@ -589,7 +538,7 @@ class FaceWorld:
                     part.update_pivot()
                 step(dt)
                 for part in moving_parts:
-                    part.stop_reversal(1.0, 0.0)
+                    part.keep_on_drive(1.0, 0.0)
                 for i, part in enumerate(held):
                     force = part.pivot.impulse * inv_dt
                     if force > resisted[i]:
@@ -666,67 +615,3 @@ class FaceWorld:
 
 def _pin_length(pin: pymunk.PinJoint) -> float:
     return float((pin.a.local_to_world(pin.anchor_a) - pin.b.local_to_world(pin.anchor_b)).length)
-
-
-def _still(
-    duration_s: float, names: tuple[str, ...] = (), xy: np.ndarray | None = None
-) -> MoveResult:
-    return MoveResult(
-        duration_s=float(duration_s),
-        peak_cylinder_force_n=0.0,
-        peak_total_force_n=0.0,
-        min_friction_margin_n=math.inf,
-        friction_margin=math.inf,
-        stalled=False,
-        slipped=False,
-        slipped_parts=(),
-        bodies=names,
-        final_xy_m=np.zeros((0, 2)) if xy is None else xy,
-    )
-
-
-class _FaceRecorder:
-    """Preallocated per-step arrays of one face command."""
-
-    def __init__(self, n: int, n_bodies: int, n_cyl: int, n_held: int, n_pans: int) -> None:
-        self.xy = np.zeros((n, n_bodies, 2))
-        self.v = np.zeros((n, n_bodies, 2))
-        self.force = np.zeros((n, n_cyl))
-        self.margin = np.zeros((n, n_held))
-        self.pressure = np.zeros((n, n_held))
-        self.angle = np.zeros((n, n_pans))
-        self.offset = np.zeros((n, n_pans))
-
-    def write(
-        self,
-        k: int,
-        bodies: list[pymunk.Body],
-        cylinders: list[pymunk.PinJoint],
-        held: list[FrictionPart],
-        limits: list[float],
-        pressures: list[float],
-        pans: list[pymunk.Body],
-        inv_dt: float,
-        conveyor_x_m: float,
-    ) -> None:
-        self.xy[k] = [tuple(b.position) for b in bodies]
-        self.v[k] = [tuple(b.velocity) for b in bodies]
-        self.force[k] = [c.impulse * inv_dt for c in cylinders]
-        self.margin[k] = [
-            lim - p.pivot.impulse * inv_dt for p, lim in zip(held, limits, strict=True)
-        ]
-        self.pressure[k] = pressures
-        self.angle[k] = [p.angle for p in pans]
-        self.offset[k] = [p.position.x - conveyor_x_m for p in pans]
-
-    def freeze(self, steps: int, dt: float) -> FaceTrace:
-        return FaceTrace(
-            t_s=dt * np.arange(1, steps + 1),
-            xy_m=self.xy[:steps],
-            v_m_s=self.v[:steps],
-            cylinder_force_n=self.force[:steps],
-            friction_margin_n=self.margin[:steps],
-            setting_pressure_pa=self.pressure[:steps],
-            pan_angle_rad=self.angle[:steps],
-            sbend_offset_m=self.offset[:steps],
-        )

@@ -39,6 +39,8 @@ class FrictionPart:
         "mass_kg",
         "fs",
         "fd",
+        "dry_fs",
+        "dry_fd",
         "v_st",
         "normal_n",
         "stribeck",
@@ -57,6 +59,7 @@ class FrictionPart:
         self.name = name
         self.mass_kg = mass_kg
         self.fs, self.fd, self.v_st = fs, fd, v_st
+        self.dry_fs, self.dry_fd = fs, fd
         self.normal_n = 0.0
         self.stribeck = True
 
@@ -64,6 +67,12 @@ class FrictionPart:
     def breakaway_n(self) -> float:
         """Largest static friction fs·N in N."""
         return self.fs * self.normal_n
+
+    def scale_friction(self, factor: float) -> None:
+        """Set fs and fd to ``factor`` times their dry values (a wet floor)."""
+        if not (math.isfinite(factor) and factor > 0):
+            raise UserInputError("friction_factor", f"a factor > 0, got {factor!r}")
+        self.fs, self.fd = factor * self.dry_fs, factor * self.dry_fd
 
     def friction_coefficient(self, speed_m_s: float) -> float:
         """f(v): Stribeck, or the simplified model's constant fd when Stribeck is off."""
@@ -83,21 +92,29 @@ class FrictionPart:
         return force
 
     def apply_friction(self, dir_x: float, dir_y: float) -> float:
-        """Apply kinetic friction against the motion (or against (dir_x, dir_y) at rest)."""
+        """Apply kinetic friction against the motion along the unit drive (dir_x, dir_y).
+
+        A driven part slides along its drive only (see :meth:`keep_on_drive`), so its
+        friction acts along the drive: against the motion, or against the drive at rest.
+        """
         vx, vy = self.body.velocity
-        speed = math.hypot(vx, vy)
-        force = self.friction_coefficient(speed) * self.normal_n
-        if speed > _REST_SPEED_M_S:
-            self.body.force = (-force * vx / speed, -force * vy / speed)
-        else:
-            self.body.force = (-force * dir_x, -force * dir_y)
+        along = vx * dir_x + vy * dir_y
+        force = self.friction_coefficient(abs(along)) * self.normal_n
+        sign = 1.0 if along < -_REST_SPEED_M_S else -1.0
+        self.body.force = (sign * force * dir_x, sign * force * dir_y)
         return force
 
-    def stop_reversal(self, dir_x: float, dir_y: float) -> None:
-        """Friction cannot drive a body backwards: zero a velocity against (dir_x, dir_y)."""
+    def keep_on_drive(self, dir_x: float, dir_y: float) -> None:
+        """Keep only the forward velocity along the unit drive (dir_x, dir_y).
+
+        Friction cannot drive a part backwards; across the drive the part's static
+        friction (fs·N, hundreds of kN) holds it against the cylinder's tiny lateral
+        component. An explicit friction force across the drive, whose direction follows
+        a velocity of solver residuals, would make the part oscillate sideways.
+        """
         vx, vy = self.body.velocity
-        if vx * dir_x + vy * dir_y < 0.0:
-            self.body.velocity = (0.0, 0.0)
+        along = max(0.0, vx * dir_x + vy * dir_y)
+        self.body.velocity = (along * dir_x, along * dir_y)
 
     def hold(self, space: pymunk.Space) -> None:
         """Put the part in ``space`` as set: at rest, held by its friction pivot."""

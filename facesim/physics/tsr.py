@@ -95,6 +95,7 @@ class TsrRig:
         self.cylinder = make_cylinder(self.support_2.body, self.support_1.body, (0, 0), (0, 0))
         self.closed_length_m = x1_m - x2_m
         self.pressure_pa = [0.0, 0.0]
+        self.cylinder_factor = 1.0  # fraction of the moving cylinders' force left (a stall)
         stable = tsr.drive.stable_pressure_pa
         self.set_pressure(1, stable)
         self.set_pressure(2, stable)
@@ -171,8 +172,10 @@ class TsrRig:
         stationary.stribeck = stribeck
         sign = 1.0 if support == 1 else -1.0
         pin = self.cylinder
-        pin.max_force = self.tsr.thrust_limit_n * (
-            1.0 if support == 1 else 1.0 / self.tsr.area_ratio
+        pin.max_force = (
+            self.cylinder_factor
+            * self.tsr.thrust_limit_n
+            * (1.0 if support == 1 else 1.0 / self.tsr.area_ratio)
         )
         n = math.ceil(profile.duration_s / dt_s - 1e-9)
         t = dt_s * np.arange(1, n + 1)
@@ -194,7 +197,7 @@ class TsrRig:
             moving.apply_friction(1.0, 0.0)
             stationary.update_pivot()
             step(dt_s)
-            moving.stop_reversal(1.0, 0.0)
+            moving.keep_on_drive(1.0, 0.0)
             force = pin.impulse * inv_dt
             if not slipped and stationary.speed_m_s() > _SLIP_SPEED_M_S:
                 slipped = True
