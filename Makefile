@@ -22,8 +22,9 @@ $(VENV)/.stamp-dev: pyproject.toml | $(VENV)/bin/python
 	$(PY) -m pip install -q -e '.[dev]'
 	touch $@ $(VENV)/.stamp-run
 
+# One 8 h shift of the paper's 30 m face (physics fidelity, the paper's strategy).
 run: $(VENV)/.stamp-run
-	$(PY) -m facesim validate
+	$(PY) -m facesim run face_30m --json $(OUT)/face_30m_kpis.json --rrd $(OUT)/face_30m.rrd
 
 lint: $(VENV)/.stamp-dev
 	$(PY) -m ruff check facesim tests benchmarks
