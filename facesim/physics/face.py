@@ -75,6 +75,11 @@ __all__ = [
 
 _STALL_FORCE_FRACTION = 0.999
 _STALL_LAG_M = 1e-3
+# A push cylinder at its relief force that lags its stroke while the chain's friction
+# and articulation limits redistribute along the S-bend catches up; it has stalled when
+# it falls this far behind, or a joint of the chain is forced past its articulation.
+_STALL_PUSH_LAG_M = 1e-2
+_STALL_JOINT_RATIO = 1.02  # the solver lets a joint pass its limit by up to 2 % (module doc)
 _SLIP_DISTANCE_M = 1e-3  # a set part that slides more than 1 mm has slipped
 _PUSH_RAMP_S = 1.0  # assumed: push cylinders reach their speed in 1 s
 _PAN_YAW_INERTIA_SCALE = 100.0  # yaw inertia plays no part at 0.02 m/s; see module doc
@@ -524,6 +529,7 @@ class FaceWorld:
         pressures = [self._setting_pressure_pa(part) for part in held]
         previous = [pin.distance for pin, _ in driven]
         fractions = [(s + 1) / substeps for s in range(substeps)]
+        along = [0.0] * len(moving_parts)  # the moving parts start at rest
         peak = peak_total = 0.0
         stalled = False
         rec = FaceRecorder(n, len(bodies), len(cylinders), len(held), len(pans)) if record else None
@@ -532,13 +538,13 @@ class FaceWorld:
             for frac in fractions:
                 for i, (pin, targets) in enumerate(driven):
                     pin.distance = previous[i] + (targets[k] - previous[i]) * frac
-                for part in moving_parts:
-                    part.apply_friction(1.0, 0.0)
+                for i, part in enumerate(moving_parts):
+                    part.apply_friction(1.0, 0.0, along[i])
                 for part in held:
                     part.update_pivot()
                 step(dt)
-                for part in moving_parts:
-                    part.keep_on_drive(1.0, 0.0)
+                for i, part in enumerate(moving_parts):
+                    along[i] = part.keep_on_drive(1.0, 0.0)
                 for i, part in enumerate(held):
                     force = part.pivot.impulse * inv_dt
                     if force > resisted[i]:
@@ -551,10 +557,10 @@ class FaceWorld:
                 total += force
                 if force > peak:
                     peak = force
-                if force >= _STALL_FORCE_FRACTION * pin.max_force and (
-                    abs(_pin_length(pin) - pin.distance) > _STALL_LAG_M
-                ):
-                    stalled = True
+                if force >= _STALL_FORCE_FRACTION * pin.max_force:
+                    lag = abs(_pin_length(pin) - pin.distance)
+                    if lag > _STALL_LAG_M:
+                        stalled |= not pans or lag > _STALL_PUSH_LAG_M or self._past_limit(pans)
             if total > peak_total:
                 peak_total = total
             if rec is not None:
@@ -602,6 +608,12 @@ class FaceWorld:
             final_xy_m=np.array([tuple(b.position) for b in bodies]),
             trace=None if rec is None else rec.freeze(steps, self.dt_s),
         )
+
+    def _past_limit(self, pans: list[pymunk.Body]) -> bool:
+        """Whether a joint between ``pans`` is forced past the articulation limit."""
+        angles = [p.angle for p in pans]
+        worst = max(abs(b - a) for a, b in zip(angles[:-1], angles[1:], strict=True))
+        return worst > _STALL_JOINT_RATIO * self.alpha_rad
 
     def _setting_pressure_pa(self, part: FrictionPart) -> float:
         """Base setting pressure of a TSR part; a platform's (weight over its plan area)."""

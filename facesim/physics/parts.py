@@ -45,6 +45,7 @@ class FrictionPart:
         "normal_n",
         "stribeck",
         "held",
+        "_pivot_force",
     )
 
     def __init__(
@@ -55,6 +56,7 @@ class FrictionPart:
         ground = pymunk.Body(body_type=pymunk.Body.STATIC)  # roof and floor under this part
         self.pivot = pymunk.PivotJoint(ground, self.body, (0, 0), (0, 0))
         self.pivot.max_bias = 0.0
+        self._pivot_force = math.nan  # last max force given to the pivot
         self.held = False
         self.name = name
         self.mass_kg = mass_kg
@@ -85,27 +87,36 @@ class FrictionPart:
         vx, vy = self.body.velocity
         return math.hypot(vx, vy)
 
-    def update_pivot(self) -> float:
-        """Set the friction pivot's max force to f(v)·N for the next step; return it in N."""
-        force = self.friction_coefficient(self.speed_m_s()) * self.normal_n
-        self.pivot.max_force = force
+    def update_pivot(self, speed_m_s: float | None = None) -> float:
+        """Set the friction pivot's max force to f(v)·N for the next step; return it in N.
+
+        ``speed_m_s`` is the part's speed if the caller has read it already.
+        """
+        if speed_m_s is None:
+            speed_m_s = self.speed_m_s()
+        force = self.friction_coefficient(speed_m_s) * self.normal_n
+        if force != self._pivot_force:  # a part at rest keeps fs·N: skip the pymunk call
+            self.pivot.max_force = force
+            self._pivot_force = force
         return force
 
-    def apply_friction(self, dir_x: float, dir_y: float) -> float:
+    def apply_friction(self, dir_x: float, dir_y: float, along: float | None = None) -> float:
         """Apply kinetic friction against the motion along the unit drive (dir_x, dir_y).
 
         A driven part slides along its drive only (see :meth:`keep_on_drive`), so its
         friction acts along the drive: against the motion, or against the drive at rest.
+        ``along`` is its velocity along the drive if the caller has it already.
         """
-        vx, vy = self.body.velocity
-        along = vx * dir_x + vy * dir_y
+        if along is None:
+            vx, vy = self.body.velocity
+            along = vx * dir_x + vy * dir_y
         force = self.friction_coefficient(abs(along)) * self.normal_n
         sign = 1.0 if along < -_REST_SPEED_M_S else -1.0
         self.body.force = (sign * force * dir_x, sign * force * dir_y)
         return force
 
-    def keep_on_drive(self, dir_x: float, dir_y: float) -> None:
-        """Keep only the forward velocity along the unit drive (dir_x, dir_y).
+    def keep_on_drive(self, dir_x: float, dir_y: float) -> float:
+        """Keep only the forward velocity along the unit drive (dir_x, dir_y); return it.
 
         Friction cannot drive a part backwards; across the drive the part's static
         friction (fs·N, hundreds of kN) holds it against the cylinder's tiny lateral
@@ -113,8 +124,13 @@ class FrictionPart:
         a velocity of solver residuals, would make the part oscillate sideways.
         """
         vx, vy = self.body.velocity
-        along = max(0.0, vx * dir_x + vy * dir_y)
+        along = vx * dir_x + vy * dir_y
+        if along < 0.0:
+            along = 0.0
+        elif vx == along * dir_x and vy == along * dir_y:
+            return along  # already forward along the drive: skip the pymunk call
         self.body.velocity = (along * dir_x, along * dir_y)
+        return along
 
     def hold(self, space: pymunk.Space) -> None:
         """Put the part in ``space`` as set: at rest, held by its friction pivot."""
@@ -122,7 +138,7 @@ class FrictionPart:
         b.velocity = (0.0, 0.0)
         b.force = (0.0, 0.0)
         self.pivot.a.position = b.position
-        self.update_pivot()
+        self.update_pivot(0.0)
         space.add(b, self.pivot)
         self.held = True
 

@@ -192,14 +192,16 @@ class TsrRig:
         steps = n
         step = space.step
         b1, b2 = self.bodies
+        along = resting = 0.0  # both parts start at rest
         for k in range(n):
             pin.distance = targets[k]
-            moving.apply_friction(1.0, 0.0)
-            stationary.update_pivot()
+            moving.apply_friction(1.0, 0.0, along)
+            stationary.update_pivot(resting)
             step(dt_s)
-            moving.keep_on_drive(1.0, 0.0)
+            along = moving.keep_on_drive(1.0, 0.0)
             force = pin.impulse * inv_dt
-            if not slipped and stationary.speed_m_s() > _SLIP_SPEED_M_S:
+            resting = stationary.speed_m_s()
+            if resting > _SLIP_SPEED_M_S:
                 slipped = True
             forces[k] = force
             if trace is not None:
