@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+from facesim.api import simulate
 from facesim.layout import FaceLayout
 from facesim.physics.executor import PhysicsExecutor
 from facesim.plan.executor import FaceState, FastExecutor
@@ -68,3 +69,29 @@ def test_pull_and_timed_tasks(executors) -> None:
         task = Task(0, kind, 2 if kind is TaskKind.CUT else -1)
         assert physics.execute(task, state).duration_s == fast.execute(task, state).duration_s
     assert physics.world.cutter_y_m == 0.0  # the flit took it back to the left end
+
+
+@pytest.mark.parametrize("name", ["face_15m", "face_30m"])
+def test_physics_and_fast_kpis_agree_within_one_percent(name: str) -> None:
+    scenario = load_scenario(f"scenarios/{name}.toml")
+    physics = simulate(scenario, hours=1, fidelity="physics")
+    fast = simulate(scenario, hours=1, fidelity="fast")
+    assert not [r.task.id for r in physics.records if r.outcome.stalled]
+    got, want = physics.kpis, fast.kpis
+    assert got["advance_m_per_shift"] > 0
+    assert got["advance_m_per_shift"] == pytest.approx(want["advance_m_per_shift"], rel=1e-2)
+    assert got["cycles"] == want["cycles"]
+    if want["cycles"] >= 1:
+        assert got["cycle_time_s_mean"] == pytest.approx(want["cycle_time_s_mean"], rel=1e-2)
+    # The stepped world followed the simulation: every support 1 advanced as the state
+    # says, but for a drive still running at the horizon (the world steps it at its start).
+    sim = physics.simulation
+    running = {
+        int(sim.layout.tsrs_of_section(t.section)[t.tsr])
+        for t in sim.running
+        if t.kind is TaskKind.ADVANCE
+    }
+    advanced = sim.executor.world.tsr_x_m()[:, 0] - sim.layout.support_1_x_m
+    for tsr, (x1, _) in enumerate(sim.state.support_x_m):
+        if tsr not in running:
+            assert advanced[tsr] == pytest.approx(x1, abs=5e-3)
