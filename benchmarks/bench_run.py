@@ -1,0 +1,91 @@
+"""Wall time of one 8 h shift per face length in both fidelities, and where physics spends it.
+
+For 15-40 m faces and a 200 m face (face_40m's settings at 200 m, with the fixed roof
+criterion: the plate form's p_min at b = 200 m leaves the drives no force within the
+cylinder limit, so every drive stalls): the median wall time
+of a shift (3 repeats fast, 1 physics), the ratio physics/fast, the agreement of
+advance per shift and mean cycle time, and wall time per metre of face (linearity);
+then the top functions of a cProfile of the 40 m physics shift.
+"""
+
+from __future__ import annotations
+
+import cProfile
+import io
+import pstats
+import statistics
+import time
+from pathlib import Path
+
+from facesim import load_scenario, simulate
+from facesim.scenario.schema import Scenario
+
+SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
+HOURS = 8.0
+FAST_REPEATS = 3
+PHYSICS_REPEATS = 1
+
+
+def cases() -> list[tuple[str, Scenario]]:
+    """The shipped face scenarios and a 200 m face."""
+    out = [
+        (f"{m} m", load_scenario(SCENARIOS / f"face_{m}m.toml")) for m in (15, 20, 25, 30, 35, 40)
+    ]
+    long_face = load_scenario(SCENARIOS / "face_40m.toml").with_overrides(
+        {"face.length_m": 200, "face.roof.criterion": "fixed"}
+    )
+    return [*out, ("200 m", long_face)]
+
+
+def shift(scenario: Scenario, fidelity: str, repeats: int) -> tuple[float, dict]:
+    """Median wall time in s of an 8 h shift, and the KPIs of the last run."""
+    times = []
+    kpis: dict = {}
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        kpis = simulate(scenario, hours=HOURS, fidelity=fidelity).kpis
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), kpis
+
+
+def _gap(physics: float | None, fast: float | None) -> str:
+    if physics is None or not fast:
+        return "n/a"
+    return f"{100 * (physics / fast - 1):+.2f}%"
+
+
+def profile_physics(scenario: Scenario, top: int = 15) -> str:
+    """The top functions by own time of a cProfile of one physics shift."""
+    profiler = cProfile.Profile()
+    profiler.runcall(simulate, scenario, hours=HOURS, fidelity="physics")
+    out = io.StringIO()
+    pstats.Stats(profiler, stream=out).sort_stats("tottime").print_stats(top)
+    return out.getvalue()
+
+
+def main() -> None:
+    """Print the table and the 40 m profile."""
+    print(
+        f"{'face':>6} {'physics_s':>10} {'fast_s':>8} {'ratio':>7} {'d_adv':>8} {'d_cycle':>8} "
+        f"{'phys_s/m':>9} {'fast_ms/m':>10} {'cycles':>6}"
+    )
+    for label, scenario in cases():
+        length = scenario.face.length_m
+        fast_s, fast = shift(scenario, "fast", FAST_REPEATS)
+        try:
+            phys_s, phys = shift(scenario, "physics", PHYSICS_REPEATS)
+        except Exception as error:  # a benchmark reports a failing run, it does not hide it
+            print(f"{label:>6} physics run failed: {type(error).__name__}: {error}")
+            continue
+        print(
+            f"{label:>6} {phys_s:10.2f} {fast_s:8.3f} {phys_s / fast_s:7.0f} "
+            f"{_gap(phys['advance_m_per_shift'], fast['advance_m_per_shift']):>8} "
+            f"{_gap(phys['cycle_time_s_mean'], fast['cycle_time_s_mean']):>8} "
+            f"{phys_s / length:9.3f} {1e3 * fast_s / length:10.3f} {phys['cycles']:6d}"
+        )
+    print("\ncProfile of the 40 m physics shift (own time):")
+    print(profile_physics(load_scenario(SCENARIOS / "face_40m.toml")))
+
+
+if __name__ == "__main__":
+    main()
