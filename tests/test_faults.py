@@ -199,3 +199,9 @@ def test_unexplained_stall_is_retried_then_held(stalls: int, held: bool) -> None
         assert after.start_s >= before.end_s + back_off - 1e-9
     assert any(not r.outcome.stalled for r in attempts) is not held
     assert any("the move is held" in e.text for e in sim.events) is held
+    # A retried task has several records; the KPIs' critical path still comes out.
+    from facesim.kpi import critical_path
+
+    path = critical_path(sim.records, 0)
+    assert path[0] == "c0/cut/s0"
+    assert path.count(first.id) >= 1 or held

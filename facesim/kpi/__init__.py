@@ -24,16 +24,18 @@ def critical_path(records: list[TaskRecord], cycle: int) -> list[str]:
     if not mine:
         return []
     g = nx.DiGraph()
-    ends = sorted(mine, key=lambda r: r.end_s)
+    ends = sorted(mine, key=lambda r: (r.end_s, r.start_s))
     end_times = np.array([e.end_s for e in ends])
-    for r in mine:
-        # The task it started on: the latest one to end by its start (edge weight: its
-        # own duration, so the path's weight is the chain's busy time).
-        k = int(np.searchsorted(end_times, r.start_s + 1e-9, side="right"))
-        g.add_node(r.task.id)
-        if k > 0 and ends[k - 1] is not r:
-            g.add_edge(ends[k - 1].task.id, r.task.id, weight=r.end_s - r.start_s)
-    return nx.dag_longest_path(g, weight="weight", default_weight=0.0)
+    for i, r in enumerate(ends):
+        # The record it started on: the latest one to end by its start. Nodes are record
+        # indices in end order (a retried task has several records) and edges only run
+        # from lower to higher indices, so the graph is a DAG. An edge weighs the
+        # record's own duration, so a path weighs the chain's busy time.
+        k = min(int(np.searchsorted(end_times, r.start_s + 1e-9, side="right")), i)
+        g.add_node(i)
+        if k > 0:
+            g.add_edge(k - 1, i, weight=r.end_s - r.start_s)
+    return [ends[i].task.id for i in nx.dag_longest_path(g, weight="weight", default_weight=0.0)]
 
 
 def compute_kpis(sim: Simulation, wall_s: float | None = None) -> dict[str, Any]:
