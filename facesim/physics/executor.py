@@ -16,6 +16,9 @@ fast executor's stalled push.
 
 from __future__ import annotations
 
+import math
+
+from facesim.errors import UserInputError
 from facesim.layout import FaceLayout
 from facesim.physics.face import (
     AdvanceEndSupport,
@@ -39,15 +42,27 @@ class PhysicsExecutor:
     Args:
         scenario: the scenario of the run.
         layout: its face layout.
-        record_series: keep every stepped move's per-step arrays in ``series``.
+        record_series: keep every stepped move's arrays in ``series``, one row every
+            ``series_interval_s`` of simulated time (rounded to whole steps).
+        series_interval_s: the recording interval; at most one step's worth of detail
+            is lost between rows, and recording every step doubles the run's cost.
     """
 
-    def __init__(self, scenario: Scenario, layout: FaceLayout, record_series: bool = False) -> None:
+    def __init__(
+        self,
+        scenario: Scenario,
+        layout: FaceLayout,
+        record_series: bool = False,
+        series_interval_s: float = 1.0,
+    ) -> None:
+        if not (math.isfinite(series_interval_s) and series_interval_s > 0):
+            raise UserInputError("series_interval_s", f"a time > 0 s, got {series_interval_s!r}")
         self.scenario = scenario
         self.layout = layout
         self.fast = FastExecutor(scenario, layout)
         self.world = FaceWorld(layout, scenario, scenario.run.dt_s)
         self.record_series = record_series
+        self.record_every = max(1, round(series_interval_s / scenario.run.dt_s))
         self.series: list[tuple[Task, FaceTrace]] = []
         self.pull_limit_n = derived.pull_limit_n(scenario)
         self._friction = [1.0] * layout.n_sections
@@ -148,7 +163,7 @@ class PhysicsExecutor:
             self._friction[section] = factor
 
     def _run(self, task: Task, command: AdvanceSupport | PushConveyor | PullPlatform) -> MoveResult:
-        result = self.world.run(command, record=self.record_series)
+        result = self.world.run(command, record=self.record_series, record_every=self.record_every)
         if result.trace is not None:
             self.series.append((task, result.trace))
         return result

@@ -224,14 +224,19 @@ class FaceWorld:
 
     # -- commands ---------------------------------------------------------------------------
 
-    def run(self, command: Command, record: bool = False) -> MoveResult:
-        """Run ``command`` to completion, stepping only while something moves."""
+    def run(self, command: Command, record: bool = False, record_every: int = 1) -> MoveResult:
+        """Run ``command`` to completion, stepping only while something moves.
+
+        With ``record``, the result's trace keeps every ``record_every``-th step.
+        """
+        if record_every < 1:
+            raise UserInputError("record_every", f"a whole number >= 1, got {record_every!r}")
         if isinstance(command, PushConveyor):
-            return self._push(command, record)
+            return self._push(command, record, record_every)
         if isinstance(command, AdvanceSupport):
-            return self._advance(command, record)
+            return self._advance(command, record, record_every)
         if isinstance(command, PullPlatform):
-            return self._pull(command, record)
+            return self._pull(command, record, record_every)
         if isinstance(command, MoveCutter):
             return self._move_cutter(command)
         if isinstance(command, AdvanceEndSupport):
@@ -247,7 +252,7 @@ class FaceWorld:
             raise UserInputError("tsr", f"an index in [0, {len(self.rigs)}), got {j!r}")
         return self.rigs[j]
 
-    def _advance(self, cmd: AdvanceSupport, record: bool) -> MoveResult:
+    def _advance(self, cmd: AdvanceSupport, record: bool, record_every: int) -> MoveResult:
         rig = self._tsr(cmd.tsr)
         drive = rig.tsr.drive
         pressure = cmd.pressure_pa
@@ -255,7 +260,15 @@ class FaceWorld:
             pressure = (
                 drive.support_1_pressure_pa if cmd.support == 1 else drive.support_2_pressure_pa
             )
-        res = rig.drive(self.space, self.dt_s, cmd.support, cmd.stroke_m, pressure, record=record)
+        res = rig.drive(
+            self.space,
+            self.dt_s,
+            cmd.support,
+            cmd.stroke_m,
+            pressure,
+            record=record,
+            record_every=record_every,
+        )
         part = rig.part(cmd.support)
         trace = None
         if res.trace is not None:
@@ -292,7 +305,7 @@ class FaceWorld:
             trace=trace,
         )
 
-    def _push(self, cmd: PushConveyor, record: bool) -> MoveResult:
+    def _push(self, cmd: PushConveyor, record: bool, record_every: int) -> MoveResult:
         conv = self.scenario.robots.conveyor
         stroke = cmd.stroke_m
         if not cmd.tsrs:
@@ -371,6 +384,7 @@ class FaceWorld:
             names=[*(f"pan{i}" for i in range(lo, hi)), *(p.name for p in held)],
             pans=self.pans[max(0, lo - 1) : hi + 1],  # with the pans held outside
             record=record,
+            record_every=record_every,
             substeps=_PUSH_SUBSTEPS,
         )
         space.remove(*edges, *rams)
@@ -423,7 +437,7 @@ class FaceWorld:
             edges += [groove, yaw]
         return edges
 
-    def _pull(self, cmd: PullPlatform, record: bool) -> MoveResult:
+    def _pull(self, cmd: PullPlatform, record: bool, record_every: int) -> MoveResult:
         lay = self.layout
         if not 0 <= cmd.section < lay.n_sections:
             raise UserInputError(
@@ -466,6 +480,7 @@ class FaceWorld:
             names=[platform.name, *(p.name for p in held)],
             pans=[],
             record=record,
+            record_every=record_every,
             group_margin=True,
         )
         space.remove(*pulls, *rams)
@@ -510,6 +525,7 @@ class FaceWorld:
         names: list[str],
         pans: list[pymunk.Body],
         record: bool,
+        record_every: int = 1,
         substeps: int = 1,
         group_margin: bool = False,
     ) -> MoveResult:
@@ -532,7 +548,12 @@ class FaceWorld:
         along = [0.0] * len(moving_parts)  # the moving parts start at rest
         peak = peak_total = 0.0
         stalled = False
-        rec = FaceRecorder(n, len(bodies), len(cylinders), len(held), len(pans)) if record else None
+        rows = n // record_every
+        rec = (
+            FaceRecorder(rows, len(bodies), len(cylinders), len(held), len(pans))
+            if record
+            else None
+        )
         steps = n
         for k in range(n):
             for frac in fractions:
@@ -563,9 +584,9 @@ class FaceWorld:
                         stalled |= not pans or lag > _STALL_PUSH_LAG_M or self._past_limit(pans)
             if total > peak_total:
                 peak_total = total
-            if rec is not None:
+            if rec is not None and (k + 1) % record_every == 0:
                 rec.write(
-                    k,
+                    (k + 1) // record_every - 1,
                     bodies,
                     cylinders,
                     held,
@@ -606,7 +627,9 @@ class FaceWorld:
             slipped_parts=slipped,
             bodies=tuple(names),
             final_xy_m=np.array([tuple(b.position) for b in bodies]),
-            trace=None if rec is None else rec.freeze(steps, self.dt_s),
+            trace=None
+            if rec is None
+            else rec.freeze(steps // record_every, self.dt_s * record_every),
         )
 
     def _past_limit(self, pans: list[pymunk.Body]) -> bool:

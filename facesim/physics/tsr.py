@@ -142,13 +142,14 @@ class TsrRig:
         profile: DriveProfile | None = None,
         stribeck: bool = True,
         record: bool = False,
+        record_every: int = 1,
     ) -> DriveResult:
         """Advance ``support`` by ``stroke_m`` along ``profile`` (the §4.4 trapezoid by default).
 
         The moving part is set at ``pressure_pa`` for the move and back at its own
         pressure afterwards; the stationary part keeps its own. The rig's bodies must
         be out of ``space``; they join it for the move only. Stops early when the
-        cylinder stalls.
+        cylinder stalls. With ``record``, the trace keeps every ``record_every``-th step.
         """
         if support not in (1, 2):
             raise UserInputError("support", f"1 or 2, got {support!r}")
@@ -187,7 +188,7 @@ class TsrRig:
         max_force = pin.max_force
         hold_limit = stationary.breakaway_n
         forces = np.zeros(n)
-        trace = _TraceBuffer(n) if record else None
+        trace = _TraceBuffer(n // record_every) if record else None
         slipped = stalled = False
         steps = n
         step = space.step
@@ -204,8 +205,9 @@ class TsrRig:
             if resting > _SLIP_SPEED_M_S:
                 slipped = True
             forces[k] = force
-            if trace is not None:
-                trace.write(k, self, stationary, force, hold_limit, slipped, inv_dt)
+            if trace is not None and (k + 1) % record_every == 0:
+                row = (k + 1) // record_every - 1
+                trace.write(row, self, stationary, force, hold_limit, slipped, inv_dt)
             if force >= _STALL_FORCE_FRACTION * max_force and (
                 abs(b1.position.x - b2.position.x - targets[k]) > _STALL_LAG_M
             ):
@@ -218,7 +220,11 @@ class TsrRig:
         space.remove(pin)
         moving.leave(space)
         stationary.leave(space)
-        frozen = None if trace is None else trace.freeze(steps, self, dt_s)
+        frozen = (
+            None
+            if trace is None
+            else trace.freeze(steps // record_every, self, dt_s * record_every)
+        )
         self.set_pressure(support, own_pressure)
         forces = forces[:steps]
         return DriveResult(

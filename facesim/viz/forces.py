@@ -11,14 +11,18 @@ stationary part's friction margin. The recording labels which is which.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from facesim.model import breakaway_force, drive_force
-from facesim.plan.tasks import TaskKind
+from facesim.plan.tasks import Task, TaskKind
 from facesim.records import TaskRecord
 from facesim.scenario import derived
 from facesim.scenario.schema import Scenario
+
+if TYPE_CHECKING:
+    from facesim.physics.trace import FaceTrace
 
 
 @dataclass(frozen=True)
@@ -123,3 +127,32 @@ def _concat(times: list[np.ndarray], values: list[np.ndarray]) -> Series:
     if not times:
         return Series(np.zeros(0), np.zeros(0))
     return Series(np.concatenate(times), np.concatenate(values))
+
+
+def measured_forces(
+    records: list[TaskRecord], traces: list[tuple[Task, FaceTrace]], tsr_in_group: tuple[int, int]
+) -> Series:
+    """Pymunk's cylinder force along each drive of one TSR (``physics`` fidelity), placed on
+    the run's clock by the drive's record; 0 before and after each drive.
+
+    ``traces`` are the physics executor's ``(task, trace)`` pairs in execution order; a
+    task that was retried has one pair and one record per attempt, matched in order.
+    """
+    section, index = tsr_in_group
+    starts: dict[Task, list[float]] = {}
+    for r in records:
+        starts.setdefault(r.task, []).append(r.start_s)
+    seen: dict[Task, int] = {}
+    times: list[np.ndarray] = []
+    values: list[np.ndarray] = []
+    for task, trace in traces:
+        k = seen.get(task, 0)
+        seen[task] = k + 1
+        if task.kind is not TaskKind.ADVANCE or (task.section, task.tsr) != (section, index):
+            continue
+        if k >= len(starts.get(task, ())) or not len(trace.t_s):
+            continue  # still running at the end of the run: no record to place it by
+        t = starts[task][k] + trace.t_s
+        times.append(np.concatenate([[t[0] - trace.t_s[0]], t, [t[-1]]]))
+        values.append(np.concatenate([[0.0], trace.cylinder_force_n[:, 0], [0.0]]))
+    return _concat(times, values)

@@ -26,7 +26,7 @@ from facesim.errors import UserInputError
 from facesim.layout import FaceLayout
 from facesim.plan.tasks import Task, TaskKind, cycle_graph
 from facesim.viz.blueprint import default_blueprint, kpi_markdown
-from facesim.viz.forces import Series, tsr_series
+from facesim.viz.forces import Series, measured_forces, tsr_series
 from facesim.viz.poses import FacePoses, State, cycle_at, face_poses, robot_states, sample_times
 
 if TYPE_CHECKING:
@@ -62,7 +62,8 @@ ABOUT = """# facesim recording: what is measured and what is drawn
 - **Cylinder force** (`tsr/*/force_kn`): `record_peak` and `limit` are the step records'
   values (the {fidelity} executor: {peak_source}). `drive_profile` is a **closed-form**
   sample of the §4.4 drive (drive_force at the profile's speed and acceleration, every
-  {force_sample_s:g} s), not a measurement: the records hold no per-step force.
+  {force_sample_s:g} s), not a measurement. In `physics` fidelity, `measured` is pymunk's
+  cylinder force along each drive, one row per second of simulated time.
 - **Friction margin** (`tsr/*/friction_margin`): closed form along each drive, the
   stationary part's breakaway over the drive force, minus one.
 - **Setting pressures** (`tsr/*/pressure_mpa`): the setpoints the simulation applies,
@@ -329,12 +330,16 @@ class _Writer:
         peak_source = (
             "measured by pymunk" if self.scenario.run.fidelity == "physics" else ("closed form")
         )
+        traces = getattr(self.sim.executor, "series", [])
         for j in range(self.layout.n_tsrs):
             base = f"tsr/{j}"
             ts = tsr_series(
                 self.records, self.scenario, divmod(j, 2), self.horizon_s, opts.force_sample_s
             )
             self._scalars(f"{base}/force_kn/drive_profile", ts.force_profile_n, 1e-3)
+            if traces:
+                measured = measured_forces(self.records, traces, divmod(j, 2))
+                self._scalars(f"{base}/force_kn/measured", measured, 1e-3)
             self._scalars(f"{base}/force_kn/record_peak", ts.force_peak_n, 1e-3)
             self._scalars(f"{base}/force_kn/limit", ts.force_limit_n, 1e-3)
             self._scalars(f"{base}/friction_margin", ts.friction_margin)
@@ -350,12 +355,15 @@ class _Writer:
                     235,
                 ),
                 "force_kn/limit": ("cylinder limit (record)", 220, 40, 40),
+                "force_kn/measured": ("cylinder force (pymunk, measured)", 30, 30, 30),
                 "pressure_mpa/support_1": ("support 1 base pressure", 60, 130, 235),
                 "pressure_mpa/support_2": ("support 2 base pressure", 120, 170, 120),
                 "pressure_mpa/p_min": ("p_min (roof)", 235, 170, 40),
                 "pressure_mpa/p_max": ("p_max (floor)", 220, 40, 40),
                 "friction_margin": ("stationary friction margin (closed form)", 120, 170, 120),
             }
+            if not traces:
+                del styles["force_kn/measured"]
             for leaf, (name, *rgb) in styles.items():
                 rec.log(f"{base}/{leaf}", rr.SeriesLines(names=name, colors=rgb), static=True)
             rec.log(

@@ -53,7 +53,9 @@ def test_advance_matches_the_closed_form(executors) -> None:
         [physics.layout.support_1_x_m + 0.8, physics.layout.support_2_x_m + 0.8], abs=2e-3
     )
     task, trace = physics.series[-1]
-    assert task.support == 2 and trace.cylinder_force_n.shape == (1200, 1)
+    # One row per second of the 60 s drive (series_interval_s = 1 s, 20 steps of 0.05 s).
+    assert task.support == 2 and trace.cylinder_force_n.shape == (60, 1)
+    assert trace.t_s[0] == pytest.approx(1.0) and trace.t_s[-1] == pytest.approx(60.0)
     assert trace.setting_pressure_pa[0] == pytest.approx([0.2e6, p22])
 
 

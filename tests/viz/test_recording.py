@@ -157,3 +157,33 @@ def test_write_is_atomic_and_bad_options_are_user_errors(run, tmp_path: Path) ->
         write_recording(run, tmp_path)
     written = write_recording(run, tmp_path / "a" / "b.rrd", options=RecordingOptions(60.0, 5.0))
     assert written.is_file() and [p.name for p in written.parent.iterdir()] == ["b.rrd"]
+
+
+def test_physics_recording_holds_the_measured_plateau_push(tmp_path: Path) -> None:
+    """In physics fidelity the recording carries pymunk's own force along each drive."""
+    scenario = load_scenario(SCENARIOS / "face_30m.toml")
+    result = simulate(scenario, hours=0.5, fidelity="physics", record_series=True)
+    path = write_recording(result, tmp_path / "physics.rrd")
+    by_path: dict[str, list] = {}
+    for chunk in RrdReader(path).stream():
+        by_path.setdefault(chunk.entity_path, []).append(chunk)
+    t, force_kn = _scalars(by_path["/tsr/0/force_kn/measured"])
+    push = next(
+        r
+        for r in result.records
+        if r.task.kind is TaskKind.ADVANCE and r.task.support == 1 and r.task.section == 0
+    )
+    drive = scenario.robots.tsr.drive
+    cruise = (t > push.start_s + drive.ramp_s) & (
+        t < push.start_s + drive.duration_s - drive.ramp_s
+    )
+    assert cruise.sum() >= 20  # one row per second over the 28 s cruise
+    assert np.allclose(force_kn[cruise], PAPER_PLATEAU_PUSH_KN, rtol=5e-3)
+    assert force_kn.max() <= push.outcome.force_limit_n / 1e3
+    assert "/tsr/0/force_kn/measured" not in _paths_of_fast_recording(tmp_path)
+
+
+def _paths_of_fast_recording(tmp_path: Path) -> set[str]:
+    fast = simulate(load_scenario(SCENARIOS / "face_30m.toml"), hours=0.5, fidelity="fast")
+    path = write_recording(fast, tmp_path / "fast.rrd")
+    return {chunk.entity_path for chunk in RrdReader(path).stream()}
