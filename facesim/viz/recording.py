@@ -14,7 +14,6 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -23,6 +22,7 @@ import numpy as np
 import rerun as rr
 
 from facesim.errors import UserInputError
+from facesim.io import atomic_target
 from facesim.layout import FaceLayout
 from facesim.plan.tasks import Task, TaskKind, cycle_graph
 from facesim.viz.blueprint import default_blueprint, kpi_markdown
@@ -546,29 +546,17 @@ def write_recording(
     Returns the path written.
     """
     target = Path(path)
-    if target.is_dir():
-        raise UserInputError(str(path), "a file path for the .rrd, got a directory")
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".rrd", dir=target.parent)
-    os.close(fd)
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes it private; a recording is a normal file
     sc = result.scenario
     rec = rr.RecordingStream(
         APPLICATION_ID,
         recording_id=f"{sc.name}-{sc.strategy.name}-{sc.run.fidelity}-seed{sc.run.seed}",
         send_properties=False,
     )
-    try:
+    with atomic_target(target, suffix=".rrd") as tmp:
         rec.save(tmp, default_blueprint=default_blueprint(result.simulation.layout.n_tsrs))
         _Writer(result, rec, options or RecordingOptions()).write()
         rec.flush()
         rec.disconnect()
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
     if spawn:
         subprocess.Popen([sys.executable, "-m", "rerun", str(target)])  # noqa: S603
     return target
