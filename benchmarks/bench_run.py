@@ -4,8 +4,12 @@ For 15-40 m faces and a 200 m face (face_40m's settings at 200 m, with the fixed
 criterion: the plate form's p_min at b = 200 m leaves the drives no force within the
 cylinder limit, so every drive stalls): the median wall time
 of a shift (3 repeats fast, 1 physics), the ratio physics/fast, the agreement of
-advance per shift and mean cycle time, and wall time per metre of face (linearity);
-then the top functions of a cProfile of the 40 m physics shift.
+advance per shift and mean cycle time, and the physics cost per executed task. A task's
+cost does not depend on the face length (only the bodies a move involves are stepped),
+so a shift's cost grows with the work done on the face, which is linear in its length
+at equal advance; the paper strategy does about the same number of tasks per shift on
+every face, which is why the shift's wall time barely grows with length. Then the top
+functions of a cProfile of the 40 m physics shift.
 """
 
 from __future__ import annotations
@@ -15,6 +19,7 @@ import io
 import pstats
 import statistics
 import time
+import warnings
 from pathlib import Path
 
 from facesim import load_scenario, simulate
@@ -31,9 +36,11 @@ def cases() -> list[tuple[str, Scenario]]:
     out = [
         (f"{m} m", load_scenario(SCENARIOS / f"face_{m}m.toml")) for m in (15, 20, 25, 30, 35, 40)
     ]
-    long_face = load_scenario(SCENARIOS / "face_40m.toml").with_overrides(
-        {"face.length_m": 200, "face.roof.criterion": "fixed"}
-    )
+    with warnings.catch_warnings():  # 200 m is outside the 15-40 m range, on purpose
+        warnings.simplefilter("ignore")
+        long_face = load_scenario(SCENARIOS / "face_40m.toml").with_overrides(
+            {"face.length_m": 200, "face.roof.criterion": "fixed"}
+        )
     return [*out, ("200 m", long_face)]
 
 
@@ -67,21 +74,22 @@ def main() -> None:
     """Print the table and the 40 m profile."""
     print(
         f"{'face':>6} {'physics_s':>10} {'fast_s':>8} {'ratio':>7} {'d_adv':>8} {'d_cycle':>8} "
-        f"{'phys_s/m':>9} {'fast_ms/m':>10} {'cycles':>6}"
+        f"{'tasks':>6} {'phys_ms/task':>12} {'fast_us/task':>12} {'cycles':>6}"
     )
     for label, scenario in cases():
-        length = scenario.face.length_m
         fast_s, fast = shift(scenario, "fast", FAST_REPEATS)
         try:
             phys_s, phys = shift(scenario, "physics", PHYSICS_REPEATS)
         except Exception as error:  # a benchmark reports a failing run, it does not hide it
             print(f"{label:>6} physics run failed: {type(error).__name__}: {error}")
             continue
+        tasks = sum(phys["tasks_done"].values())
         print(
             f"{label:>6} {phys_s:10.2f} {fast_s:8.3f} {phys_s / fast_s:7.0f} "
             f"{_gap(phys['advance_m_per_shift'], fast['advance_m_per_shift']):>8} "
             f"{_gap(phys['cycle_time_s_mean'], fast['cycle_time_s_mean']):>8} "
-            f"{phys_s / length:9.3f} {1e3 * fast_s / length:10.3f} {phys['cycles']:6d}"
+            f"{tasks:6d} {1e3 * phys_s / tasks:12.2f} {1e6 * fast_s / tasks:12.1f} "
+            f"{phys['cycles']:6d}"
         )
     print("\ncProfile of the 40 m physics shift (own time):")
     print(profile_physics(load_scenario(SCENARIOS / "face_40m.toml")))
