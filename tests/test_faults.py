@@ -67,7 +67,8 @@ def test_leak_detected_below_its_threshold_and_group_waits_for_repair() -> None:
     assert result.kpis["advance_m"] <= BASE.kpis["advance_m"]
 
 
-def test_stall_is_detected_by_the_move_and_retried_after_repair() -> None:
+@pytest.mark.parametrize("fidelity", ["fast", "physics"])
+def test_stall_is_detected_by_the_move_and_retried_after_repair(fidelity: str) -> None:
     fault = {
         "kind": "stall",
         "at_h": 0.0,
@@ -76,30 +77,44 @@ def test_stall_is_detected_by_the_move_and_retried_after_repair() -> None:
         "force_factor": 0.5,
         "mttr_h": 0.25,
     }
-    result = _run(fault)
+    result = simulate(_scenario(fault), hours=1.0, fidelity=fidelity)
     stalled = [r for r in result.records if r.outcome.stalled]
-    assert stalled, "the first drive of TSR 0 in section 1 stalls at half its thrust"
+    assert len(stalled) == 1, "the first drive of TSR 0 in section 1 stalls at half its thrust"
     first = stalled[0]
     assert first.task.kind is TaskKind.ADVANCE and first.task.section == 1
-    assert first.outcome.force_peak_n == pytest.approx(0.5 * 600e3)
+    assert (first.task.tsr, first.task.support) == (0, 1)
+    assert first.outcome.force_peak_n == pytest.approx(0.5 * 600e3, rel=1e-3)
+    assert first.outcome.force_limit_n == pytest.approx(0.5 * 600e3)
     retried = [r for r in result.records if r.task == first.task and not r.outcome.stalled]
     assert retried and retried[0].start_s >= first.end_s + 900.0 - 1e-6
-    assert result.kpis["faults_by_kind"] == {"stall": 1}
-
-
-def test_wet_floor_is_detected_from_the_measured_force_and_replanned() -> None:
-    fault = {"kind": "wet_floor", "at_h": 0.0, "section": 0, "friction_factor": 0.8}
-    result = _run(fault)
-    assert result.kpis["faults_by_kind"] == {"wet_floor": 1}
     sim = result.simulation
-    assert sim.believed_friction[0] == pytest.approx(0.8, rel=1e-3)
+    model = sim.predictor.advance_at(1, sim.setpoints_by_section[1][0], sim.stable_by_section[1])
+    assert retried[0].outcome.force_peak_n == pytest.approx(model.force_peak_n, rel=5e-3)
+    assert result.kpis["faults_by_kind"] == {"stall": 1}
+    if fidelity == "physics":  # pymunk's cylinder gave out on the ramp, before the plateau
+        assert first.end_s - first.start_s < 16.0
+
+
+@pytest.mark.parametrize("fidelity", ["fast", "physics"])
+def test_wet_floor_is_detected_from_the_measured_force_and_replanned(fidelity: str) -> None:
+    fault = {"kind": "wet_floor", "at_h": 0.0, "section": 0, "friction_factor": 0.8}
+    result = simulate(_scenario(fault), hours=1.0, fidelity=fidelity)
+    assert result.kpis["faults_by_kind"] == {"wet_floor": 1}
+    pushes = {
+        s: [
+            r
+            for r in result.records
+            if r.task.kind is TaskKind.ADVANCE and r.task.section == s and r.task.support == 1
+        ][0]
+        for s in (0, 1)
+    }
+    ratio = pushes[0].outcome.force_peak_n / pushes[1].outcome.force_peak_n
+    assert ratio == pytest.approx(0.8, rel=5e-3)
+    assert pushes[0].outcome.force_peak_n == pytest.approx(0.8 * 427.0e3, rel=5e-3)
+    sim = result.simulation
+    assert sim.believed_friction[0] == pytest.approx(ratio, rel=1e-3)
     assert sim.believed_friction[1] == 1.0
-    drives = [
-        r
-        for r in result.records
-        if r.task.kind is TaskKind.ADVANCE and r.task.section == 0 and r.task.support == 1
-    ]
-    assert drives[0].outcome.force_peak_n == pytest.approx(0.8 * 427.0e3, rel=2e-3)
+    assert not [r for r in result.records if r.outcome.stalled or r.outcome.slipped]
 
 
 def test_soft_floor_resets_pressures_below_the_new_limit() -> None:
