@@ -8,7 +8,7 @@ from facesim.plan.executor import Outcome
 from facesim.plan.tasks import Task
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class TaskRecord:
     """One executed task: who did what, when, with which forces (a step record)."""
 
@@ -22,7 +22,7 @@ class TaskRecord:
     fault_s: float  # repair time added by a random delay
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Event:
     """A log line: gate refusals, faults, cycle ends."""
 

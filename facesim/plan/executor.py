@@ -18,7 +18,7 @@ from facesim.scenario import derived
 from facesim.scenario.schema import Scenario
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Outcome:
     """What executing a task did (SI units).
 

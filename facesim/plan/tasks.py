@@ -28,7 +28,7 @@ class TaskKind(StrEnum):
     END_SUPPORT = "end_support"
 
 
-@dataclass(frozen=True, order=True)
+@dataclass(frozen=True, order=True, slots=True)
 class Task:
     """One command for one or more robots, in one cycle.
 
