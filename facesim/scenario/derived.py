@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from facesim import layout
 from facesim.errors import ScenarioError
 from facesim.model import (
     DriveProfile,
@@ -192,11 +193,24 @@ def platform_friction_n(scenario: Scenario) -> float:
 
 
 def conveyor_push_n(scenario: Scenario) -> float:
-    """Force in N one push cylinder needs: floor friction of the pans in front of its TSR.
+    """Force in N one push cylinder needs: floor friction of the pans a section's push moves.
 
-    Assumed: each TSR pushes the pans across its own width (``tsr_width_m / pan_length_m``
-    pans, at least one), sliding on the floor; the cutter is elsewhere on the face.
+    A push moves the section's own pans (``section_width_m / pan_length_m``) to the new
+    line and drags the S-bend that follows them on the side not yet pushed: the fewest
+    pans that offset the chain by one push stroke (the web, or web / partial pushes) at
+    the articulation limit, at most the rest of the face. Every moving pan slides on the
+    floor at μ·m·g; the section's push cylinders (one per TSR) share the sum equally.
+    Bending resistance (the pans' yaw friction) and the chain's inertia at the push
+    speed are neglected. Assumed: the pans already on the new line and the chain beyond
+    the S-bend stay where they are.
     """
+    face = scenario.face
     conveyor = scenario.robots.conveyor
-    pans = max(1.0, scenario.face.tsr_width_m / conveyor.pan_length_m)
-    return conveyor.floor_friction * conveyor.pan_mass_kg * pans * scenario.robots.tsr.model.g
+    stroke = face.web_depth_m / max(1, scenario.strategy.partial_pushes)
+    section_pans = face.section_width_m / conveyor.pan_length_m
+    face_pans = math.ceil(face.length_m / conveyor.pan_length_m - 1e-9)
+    bend_pans = layout.sbend_min_pans(stroke, conveyor.pan_length_m, conveyor.max_articulation_deg)
+    moving = section_pans + min(bend_pans, max(0.0, face_pans - section_pans))
+    cylinders = max(1.0, round(face.section_width_m / face.tsr_width_m))
+    friction = conveyor.floor_friction * conveyor.pan_mass_kg * scenario.robots.tsr.model.g
+    return friction * moving / cylinders
