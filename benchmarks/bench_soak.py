@@ -1,8 +1,10 @@
 """Soak: 100 cycles of face_40m in fast fidelity with random delays; RSS stays flat.
 
-Prints the resident set size at the start and every 25 cycles. The step records are
-kept (KPIs are computed from them), so memory may grow by their size — a few hundred
-bytes per task — but the task graph of finished cycles is pruned.
+Prints the resident set size at the start and every 25 cycles, twice: keeping every
+step record and event (what Rerun and the env need; memory grows with them, about
+0.6 KiB per task), and with ``keep_history=False`` (what sweeps use: running KPI totals
+and only the last finished cycle's records). The task graph of finished cycles is
+pruned in both.
 """
 
 from __future__ import annotations
@@ -25,12 +27,13 @@ def rss_mb() -> float:
     return pages * 4096 / 2**20
 
 
-def main() -> None:
+def soak(keep_history: bool) -> None:
+    """Run 100 cycles and print the RSS every 25."""
     scenario = load_scenario(SCENARIOS / "face_40m.toml").with_overrides(
         {"delays.enabled": True, "delays.cutter.mtbf_h": 5.0, "delays.tsr.mtbf_h": 10.0}
     )
     scenario = configure(scenario, hours=10_000, seed=1, fidelity="fast")
-    sim = Simulation(scenario)
+    sim = Simulation(scenario, keep_history=keep_history)
     start_rss = rss_mb()
     marks = [(0, 0.0, start_rss, 0, 0)]
     wall0 = time.perf_counter()
@@ -45,14 +48,24 @@ def main() -> None:
             )
     wall = time.perf_counter() - wall0
     kpis = compute_kpis(sim)
-    print(f"soak: face_40m, fast, random delays on, {CYCLES} cycles in {wall:.2f} s wall")
+    print(
+        f"soak: face_40m, fast, random delays on, keep_history={keep_history}, "
+        f"{CYCLES} cycles in {wall:.2f} s wall"
+    )
     print(f"{'cycles':>6} {'sim h':>8} {'RSS MiB':>8} {'graph nodes':>11} {'records':>8}")
     for cycles, hours, rss, nodes, records in marks:
         print(f"{cycles:>6} {hours:>8.1f} {rss:>8.1f} {nodes:>11} {records:>8}")
     print(
         f"RSS start {start_rss:.1f} MiB, end {marks[-1][2]:.1f} MiB, "
-        f"growth {marks[-1][2] - start_rss:+.1f} MiB; faults {kpis['faults']}"
+        f"growth {marks[-1][2] - start_rss:+.1f} MiB; faults {kpis['faults']}, "
+        f"advance {kpis['advance_m']:.1f} m"
     )
+
+
+def main() -> None:
+    """Both soaks, one after the other in one process (the flat one first)."""
+    soak(keep_history=False)
+    soak(keep_history=True)
 
 
 if __name__ == "__main__":

@@ -28,7 +28,9 @@ class RunResult:
     simulation: Simulation
 
 
-def make_simulation(scenario: Scenario, record_series: bool = False) -> Simulation:
+def make_simulation(
+    scenario: Scenario, record_series: bool = False, keep_history: bool = True
+) -> Simulation:
     """A Simulation with the executor of the scenario's fidelity."""
     if scenario.run.fidelity == "physics":
         from facesim.layout import FaceLayout
@@ -37,8 +39,8 @@ def make_simulation(scenario: Scenario, record_series: bool = False) -> Simulati
         executor = PhysicsExecutor(
             scenario, FaceLayout.from_scenario(scenario), record_series=record_series
         )
-        return Simulation(scenario, executor)
-    return Simulation(scenario)
+        return Simulation(scenario, executor, keep_history=keep_history)
+    return Simulation(scenario, keep_history=keep_history)
 
 
 def configure(
@@ -72,10 +74,16 @@ def simulate(
     policy: Policy = scheduler_policy,
     progress: Callable[[float], None] | None = None,
     record_series: bool = False,
+    keep_history: bool = True,
 ) -> RunResult:
-    """Run ``scenario`` and return its KPIs and step records."""
+    """Run ``scenario`` and return its KPIs and step records.
+
+    ``record_series`` keeps the physics' per-step arrays (for Rerun); without
+    ``keep_history`` only the last finished cycle's records and events are kept, which
+    holds memory flat on long runs and sweeps and gives the same KPIs.
+    """
     scenario = configure(scenario, hours, seed, fidelity)
-    sim = make_simulation(scenario, record_series=record_series)
+    sim = make_simulation(scenario, record_series=record_series, keep_history=keep_history)
     wall0 = time.perf_counter()
     run_simulation(sim, scenario.run.hours, policy, progress)
     kpis = compute_kpis(sim, wall_s=time.perf_counter() - wall0)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+from collections import Counter, defaultdict
 from dataclasses import dataclass, field
 
 from facesim.plan.executor import Outcome
@@ -70,3 +72,31 @@ class ExposureTrack:
         self._integrate(t)
         for since in self.open_since.values():
             self.max_duration_s = max(self.max_duration_s, t - since)
+
+
+@dataclass
+class RecordTotals:
+    """Running sums over every step record, so that the KPIs need not keep them all."""
+
+    waiting_s: dict[str, float]
+    waited_on: dict[str, Counter[str]] = field(default_factory=lambda: defaultdict(Counter))
+    tasks_done: Counter[str] = field(default_factory=Counter)
+    force_max_n: float = 0.0
+    force_limit_n: float = math.inf
+    force_ratio_max: float = 0.0
+    friction_margin_min: float = math.inf
+
+    def add(self, record: TaskRecord) -> None:
+        """Fold one finished record in."""
+        wait = record.start_s - record.ready_s
+        for robot in record.robots:
+            self.waiting_s[robot] += wait
+            if record.waited_on:
+                self.waited_on[robot][record.waited_on] += 1
+        o = record.outcome
+        if o.force_peak_n > 0 and o.force_peak_n / o.force_limit_n > self.force_ratio_max:
+            self.force_ratio_max = o.force_peak_n / o.force_limit_n
+            self.force_max_n, self.force_limit_n = o.force_peak_n, o.force_limit_n
+        self.friction_margin_min = min(self.friction_margin_min, o.friction_margin)
+        if not o.stalled:
+            self.tasks_done[record.task.kind.value] += 1

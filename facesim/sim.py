@@ -23,7 +23,7 @@ from facesim.layout import FaceLayout, sbend_min_length_m
 from facesim.model import pressure_window
 from facesim.plan.executor import Executor, FaceState, FastExecutor, Outcome
 from facesim.plan.tasks import Task, TaskKind, cut_order, cycle_graph, robot_ids
-from facesim.records import Event, ExposureTrack, TaskRecord
+from facesim.records import Event, ExposureTrack, RecordTotals, TaskRecord
 from facesim.scenario import derived
 from facesim.scenario.schema import Scenario
 
@@ -32,7 +32,16 @@ MIN_FRICTION_MARGIN = 0.0
 
 
 class Simulation:
-    """The face, its task graph and its clock."""
+    """The face, its task graph and its clock.
+
+    Args:
+        scenario: the validated scenario.
+        executor: how tasks execute (default: the closed-form ``fast`` executor).
+        seed: overrides the scenario's run seed.
+        debug: check the invariants after every event (default: ``FACESIM_DEBUG``).
+        keep_history: keep every step record and event (Rerun, the env, tests need
+            them); long runs and sweeps may keep only the last finished cycle's.
+    """
 
     def __init__(
         self,
@@ -40,6 +49,7 @@ class Simulation:
         executor: Executor | None = None,
         seed: int | None = None,
         debug: bool | None = None,
+        keep_history: bool = True,
     ) -> None:
         self.scenario = scenario
         self.layout = FaceLayout.from_scenario(scenario)
@@ -82,6 +92,8 @@ class Simulation:
         self.ready_since: dict[Task, float] = {}
         self.blocked: dict[Task, str] = {}
         self.records: list[TaskRecord] = []
+        self.totals = RecordTotals(dict.fromkeys(self.robots, 0.0))
+        self.keep_history = keep_history
         self.events: list[Event] = []
         self.refusals: Counter[str] = Counter()
         self.cycle_end_s: list[float] = []
@@ -391,18 +403,11 @@ class Simulation:
     def _finish(self, task: Task) -> None:
         ready, start, outcome, fault_s = self.running.pop(task)
         del self._task_end[task]
-        self.records.append(
-            TaskRecord(
-                task,
-                task.robots,
-                ready,
-                start,
-                self.t,
-                self._waited.pop(task, ""),
-                outcome,
-                fault_s,
-            )
+        record = TaskRecord(
+            task, task.robots, ready, start, self.t, self._waited.pop(task, ""), outcome, fault_s
         )
+        self.records.append(record)
+        self.totals.add(record)
         if task.kind in (TaskKind.ADVANCE, TaskKind.PUSH, TaskKind.PULL):
             predicted = (
                 self.predictor.advance_at(
@@ -432,10 +437,17 @@ class Simulation:
             self._maybe_ready(succ)
 
     def _prune(self, cycle: int) -> None:
-        """Forget the graph of cycles that are fully done, keeping memory flat."""
+        """Forget the graph of cycles that are fully done, keeping memory flat. Without
+        ``keep_history``, also forget the records, events and exposure steps from before
+        the last finished cycle (the KPIs read running totals and that cycle's records)."""
         old = [tk for tk in self.graph.nodes if tk.cycle < cycle and tk in self.done]
         self.graph.remove_nodes_from(old)
         self.done.difference_update(old)
+        if not self.keep_history:
+            self.records = [r for r in self.records if r.task.cycle >= cycle]
+            since = self.cycle_end_s[-2] if len(self.cycle_end_s) > 1 else 0.0
+            self.events = [e for e in self.events if e.t_s >= since]
+            self.exposure.series = [p for p in self.exposure.series if p[0] >= since]
 
     def note_blocked(self, task: Task, reason: str) -> None:
         """Record that ``task`` was ready but held by ``reason`` (counted once per reason)."""

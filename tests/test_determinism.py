@@ -64,3 +64,16 @@ def test_step_records_identical_with_delays() -> None:
     assert one.events == two.events
     assert _without_wall(one.kpis) == _without_wall(two.kpis)
     assert one.kpis["faults_by_kind"].get("delay", 0) > 0
+
+
+def test_forgetting_history_changes_no_kpi() -> None:
+    scenario = load_scenario(SCENARIOS / "face_40m.toml").with_overrides(
+        {"run.fidelity": "fast", "delays.enabled": True, "delays.tsr.mtbf_h": 2.0}
+    )
+    full = simulate(scenario, hours=24, seed=2)
+    lean = simulate(scenario, hours=24, seed=2, keep_history=False)
+    assert _without_wall(lean.kpis) == _without_wall(full.kpis)
+    assert full.kpis["cycles"] >= 10
+    kept_cycles = {r.task.cycle for r in lean.records}
+    assert min(kept_cycles) == full.kpis["cycles"] - 1  # the last finished cycle and on
+    assert len(lean.records) < len(full.records) / 5

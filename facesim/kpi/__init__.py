@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from collections import Counter, defaultdict
 from typing import Any
 
 import networkx as nx
@@ -48,21 +47,7 @@ def compute_kpis(sim: Simulation, wall_s: float | None = None) -> dict[str, Any]
     ends = np.asarray(sim.cycle_end_s)
     cycle_times = np.diff(np.concatenate([[0.0], ends])) if ends.size else np.zeros(0)
     records = sim.records
-    waiting: dict[str, float] = dict.fromkeys(sim.robots, 0.0)
-    waited_on: dict[str, Counter[str]] = defaultdict(Counter)
-    force_max, force_limit, ratio_max = 0.0, math.inf, 0.0
-    margin_min = math.inf
-    for r in records:
-        wait = r.start_s - r.ready_s
-        for robot in r.robots:
-            waiting[robot] += wait
-            if r.waited_on:
-                waited_on[robot][r.waited_on] += 1
-        o = r.outcome
-        if o.force_peak_n > 0 and o.force_peak_n / o.force_limit_n > ratio_max:
-            ratio_max = o.force_peak_n / o.force_limit_n
-            force_max, force_limit = o.force_peak_n, o.force_limit_n
-        margin_min = min(margin_min, o.friction_margin)
+    totals = sim.totals
     last_full = len(sim.cycle_end_s) - 1
     exposure = sim.exposure
     return {
@@ -86,18 +71,22 @@ def compute_kpis(sim: Simulation, wall_s: float | None = None) -> dict[str, Any]
         * sc.face.coal_density_kg_m3
         / 1000.0,
         "utilisation": {r: sim.busy_s[r] / t if t > 0 else 0.0 for r in sim.robots},
-        "waiting_s": waiting,
+        "waiting_s": dict(totals.waiting_s),
         "bottleneck": {
             "critical_path": critical_path(records, last_full) if last_full >= 0 else [],
-            "waited_on": {r: dict(c) for r, c in sorted(waited_on.items())},
+            "waited_on": {r: dict(c) for r, c in sorted(totals.waited_on.items())},
             "busiest_robot": max(sim.robots, key=lambda r: sim.busy_s[r]),
         },
         "roof_exposure_max_m2": exposure.max_area_m2,
         "roof_exposure_max_s": exposure.max_duration_s,
         "roof_exposure_total_m2s": exposure.total_m2s,
-        "cylinder_force_max_n": force_max,
-        "cylinder_force_limit_n": force_limit if math.isfinite(force_limit) else None,
-        "friction_margin_min": margin_min if math.isfinite(margin_min) else None,
+        "cylinder_force_max_n": totals.force_max_n,
+        "cylinder_force_limit_n": totals.force_limit_n
+        if math.isfinite(totals.force_limit_n)
+        else None,
+        "friction_margin_min": totals.friction_margin_min
+        if math.isfinite(totals.friction_margin_min)
+        else None,
         "gate_refusals": {
             "total": sum(sim.refusals.values()),
             **dict(sorted(sim.refusals.items())),
@@ -105,6 +94,6 @@ def compute_kpis(sim: Simulation, wall_s: float | None = None) -> dict[str, Any]
         "faults": sum(sim.faults.counts.values()),
         "faults_by_kind": dict(sorted(sim.faults.counts.items())),
         "fault_downtime_s": sim.faults.downtime_s,
-        "tasks_done": {k.value: sum(1 for r in records if r.task.kind is k) for k in TaskKind},
+        "tasks_done": {k.value: totals.tasks_done[k.value] for k in TaskKind},
         **({"wall_s": wall_s} if wall_s is not None else {}),
     }

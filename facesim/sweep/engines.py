@@ -24,7 +24,7 @@ ENGINES = ("local", "dask")
 def run_case(base: Scenario, case: Case) -> dict[str, Any]:
     """Run one case of a sweep and return its results row."""
     scenario = base.with_overrides(dict(case.overrides)) if case.overrides else base
-    return case_row(case, simulate(scenario, seed=case.seed).kpis)
+    return case_row(case, simulate(scenario, seed=case.seed, keep_history=False).kpis)
 
 
 def default_workers() -> int:
