@@ -195,7 +195,7 @@ class Simulation:
         lower neighbour must fit on cut ground, or run out at a face end that is cut."""
         st = self.state
         s = task.section
-        new = st.conveyor_offset_m[s] + self.executor_push_stroke()
+        new = st.conveyor_offset_m[s] + self.predictor.push_stroke_m(task)
         if new > st.cut_depth_m[s] + 1e-9:
             return "uncut_ground"
         n = self.layout.n_sections
@@ -213,10 +213,6 @@ class Simulation:
             if room + 1e-9 < need:
                 return "sbend_articulation"
         return None
-
-    def executor_push_stroke(self) -> float:
-        """Stroke of one conveyor push pass in m."""
-        return self._web / max(1, self.scenario.strategy.partial_pushes)
 
     def _gate_advance(self, task: Task) -> str | None:
         if self.state.cutter_section == task.section:
@@ -341,7 +337,7 @@ class Simulation:
             if outcome.stalled:
                 self._log_refusal(task, "push_stalled")
             else:
-                st.conveyor_offset_m[task.section] += self.executor_push_stroke()
+                st.conveyor_offset_m[task.section] += self.predictor.push_stroke_m(task)
         elif kind is TaskKind.ADVANCE:
             tsr = int(self.layout.tsrs_of_section(task.section)[task.tsr])
             st.support_x_m[tsr][task.support - 1] += self._web

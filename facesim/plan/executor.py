@@ -155,7 +155,8 @@ class FastExecutor:
         )
 
     def push_stroke_m(self, task: Task) -> float:
-        """Stroke of one push pass: the web, or web / partial_pushes."""
+        """Stroke of ``task``'s push pass: the web, or web / partial_pushes (every pass of
+        a section is the same length)."""
         return self.scenario.face.web_depth_m / max(1, self.scenario.strategy.partial_pushes)
 
     def pull_outcome(self, friction_factor: float = 1.0) -> Outcome:
