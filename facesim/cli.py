@@ -6,7 +6,7 @@ import argparse
 import json
 import sys
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from facesim.errors import UserInputError
@@ -140,7 +140,7 @@ class _Progress:
         self.hours = hours
         self.bar = None
 
-    def __enter__(self):  # noqa: ANN204
+    def __enter__(self) -> Callable[[float], None] | None:
         if self.hours < 2 or not sys.stderr.isatty():
             return None
         from tqdm import tqdm
@@ -158,32 +158,26 @@ class _Progress:
             self.bar.close()
 
 
-def _positive_float():  # noqa: ANN202
-    def parse(text: str) -> float:
-        try:
-            value = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-        if not (value > 0 and value < float("inf")):
-            raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {text!r}")
-        return value
-
-    return parse
+def _positive_float(text: str) -> float:
+    """An argparse type: a finite number > 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not 0 < value < float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {text!r}")
+    return value
 
 
-def _whole():  # noqa: ANN202
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(
-                f"expected a whole number >= 0, got {text!r}"
-            ) from None
-        if value < 0:
-            raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}")
-        return value
-
-    return parse
+def _whole(text: str) -> int:
+    """An argparse type: a whole number >= 0."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {text!r}")
+    return value
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -210,8 +204,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("run", help="run a shift and print its KPIs")
     p.add_argument("scenario", type=_scenario_path, help="a scenario file or shipped name")
-    p.add_argument("--hours", type=_positive_float(), default=None)
-    p.add_argument("--seed", type=_whole(), default=None)
+    p.add_argument("--hours", type=_positive_float, default=None)
+    p.add_argument("--seed", type=_whole, default=None)
     p.add_argument("--fidelity", choices=("physics", "fast"), default=None)
     p.add_argument("--strategy", choices=STRATEGIES, default=None)
     p.add_argument("--json", type=Path, default=None, help="write the KPIs as JSON here")
@@ -222,8 +216,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("compare", help="a Markdown table of KPIs: scenarios x strategies")
     p.add_argument("scenarios", nargs="+", type=_scenario_path, help="scenario files or names")
     p.add_argument("--strategies", default=",".join(STRATEGIES), help="comma-separated names")
-    p.add_argument("--hours", type=_positive_float(), default=8.0)
-    p.add_argument("--seed", type=_whole(), default=None)
+    p.add_argument("--hours", type=_positive_float, default=8.0)
+    p.add_argument("--seed", type=_whole, default=None)
     p.add_argument("--fidelity", choices=("physics", "fast"), default="fast")
     p.set_defaults(func=_cmd_compare)
 
@@ -240,14 +234,12 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="PATH=SPEC",
         help="a field by dotted path and a range start:stop:step (stop included) or a list a,b,c",
     )
-    p.add_argument("--seeds", type=_whole(), default=1, help="run seeds 0..N-1 (default 1)")
+    p.add_argument("--seeds", type=_whole, default=1, help="run seeds 0..N-1 (default 1)")
     p.add_argument("--out", type=Path, required=True, help="the results dataset directory")
     p.add_argument("--engine", choices=("local", "dask"), default="local")
     p.add_argument("--scheduler", default=None, help="a Dask scheduler address (engine dask)")
-    p.add_argument(
-        "--workers", type=_whole(), default=None, help="worker processes (default: CPUs)"
-    )
-    p.add_argument("--hours", type=_positive_float(), default=None)
+    p.add_argument("--workers", type=_whole, default=None, help="worker processes (default: CPUs)")
+    p.add_argument("--hours", type=_positive_float, default=None)
     p.add_argument("--fidelity", choices=("physics", "fast"), default="fast")
     p.set_defaults(func=_cmd_sweep)
 
