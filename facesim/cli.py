@@ -46,13 +46,17 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
 
 def _scenario_path(text: str) -> Path:
+    """An argparse type: a scenario file, or the name of a shipped one (``face_30m``)."""
     path = Path(text)
-    if not path.is_file():
-        shipped = default_scenario(text)
-        if shipped.is_file():
-            return shipped
-        raise UserInputError("SCENARIO", f"a scenario file or shipped name, got {text!r}")
-    return path
+    if path.is_file():
+        return path
+    shipped = default_scenario(text)
+    if shipped.is_file():
+        return shipped
+    names = ", ".join(sorted(p.stem for p in SCENARIO_DIR.glob("*.toml")))
+    raise argparse.ArgumentTypeError(
+        f"expected a scenario file or a shipped name ({names}), got {text!r}"
+    )
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
