@@ -40,6 +40,33 @@ def sbend_offset_m(n_pans: int, pan_length_m: float, max_articulation_deg: float
     return float(pan_length_m * np.sum(np.sin(angles)))
 
 
+def sbend_joint_drops_m(
+    n_pans: int, pan_length_m: float, drop_m: float, max_joint_rad: float
+) -> np.ndarray:
+    """Drop in m of each of the ``n_pans + 1`` joints of a planned S-bend below its line.
+
+    The plan is the tent of :func:`sbend_offset_m` at a joint angle β: pan k turns
+    ``β·min(k, n + 1 − k)``, so every joint bends by β and the bend's ends stay square
+    to the face. β is the smallest that drops the bend by ``drop_m``, at most
+    ``max_joint_rad``: a bend that needs more drops only as far as that allows.
+    """
+    k = np.arange(1, n_pans + 1)
+    turns = np.minimum(k, n_pans + 1 - k)
+    if n_pans < 1 or drop_m <= 0:
+        return np.zeros(max(n_pans, 0) + 1)
+
+    def drops(beta: float) -> np.ndarray:
+        return np.concatenate(([0.0], np.cumsum(pan_length_m * np.sin(beta * turns))))
+
+    lo, hi = 0.0, min(max_joint_rad, 0.5 * math.pi / turns.max())
+    if drops(hi)[-1] <= drop_m:
+        return drops(hi)
+    for _ in range(60):  # bisection: the drop rises with β on [0, hi]
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if drops(mid)[-1] < drop_m else (lo, mid)
+    return drops(hi)
+
+
 def sbend_min_pans(web_depth_m: float, pan_length_m: float, max_articulation_deg: float) -> int:
     """Fewest bent pans that offset the conveyor by ``web_depth_m`` at the articulation limit."""
     for name, value in (

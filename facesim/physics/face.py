@@ -42,7 +42,7 @@ import numpy as np
 import pymunk
 
 from facesim.errors import UserInputError
-from facesim.layout import FaceLayout
+from facesim.layout import FaceLayout, sbend_joint_drops_m
 from facesim.model import drive_profile, floor_max_pressure
 from facesim.physics.commands import (
     AdvanceEndSupport,
@@ -74,19 +74,15 @@ __all__ = [
 ]
 
 _STALL_FORCE_FRACTION = 0.999
-_STALL_LAG_M = 1e-3
-# A push cylinder at its relief force that lags its stroke while the chain's friction
-# and articulation limits redistribute along the S-bend catches up; it has stalled when
-# it falls this far behind, or a joint of the chain is forced past its articulation.
-_STALL_PUSH_LAG_M = 1e-2
-_STALL_JOINT_RATIO = 1.02  # the solver lets a joint pass its limit by up to 2 % (module doc)
+_STALL_LAG_M = 1e-3  # a cylinder at its limit force this far behind its stroke has stalled
 _SLIP_DISTANCE_M = 1e-3  # a set part that slides more than 1 mm has slipped
 _PUSH_RAMP_S = 1.0  # assumed: push cylinders reach their speed in 1 s
-_PAN_YAW_INERTIA_SCALE = 100.0  # yaw inertia plays no part at 0.02 m/s; see module doc
 _LIMIT_INSET = 0.97  # solver limit / articulation limit; measured overshoot stays below 2 %
 _PUSH_SUBSTEPS = 2
 _LIMIT_MAX_BIAS_RAD_S = 1e-3  # undo an overshoot gently, not by a force spike at the next push
 _PUSH_ITERATIONS = 20
+_BEND_ARTICULATION = 0.9  # assumed: a planned S-bend keeps 10 % of each joint's articulation
+_BEND_MIN_PUSH_M = 1e-3  # a bend cylinder whose pan is this close to its plan floats
 
 
 class FaceWorld:
@@ -123,7 +119,7 @@ class FaceWorld:
         slide = conv.floor_friction * conv.pan_mass_kg * g
         moment = conv.pan_mass_kg * (layout.pan_length_m**2 + layout.pan_width_m**2) / 12
         for y in layout.pan_y_centre_m.tolist():
-            pan = pymunk.Body(conv.pan_mass_kg, _PAN_YAW_INERTIA_SCALE * moment)
+            pan = pymunk.Body(conv.pan_mass_kg, moment)
             pan.position = (layout.conveyor_x_m, y)
             ground = pymunk.Body(body_type=pymunk.Body.STATIC)
             ground.position = pan.position
@@ -147,6 +143,30 @@ class FaceWorld:
             local_y = float(layout.tsr_y_m[j]) - pan.position.y
             self.push_rams.append(make_cylinder(rig.support_1.body, pan, (0, 0), (0, local_y)))
         self.push_closed_m = [_pin_length(ram) for ram in self.push_rams]
+        # The relay bar runs in a guide on support 1: the pushed pans keep to their TSRs
+        # along the face, so a bend's draw cannot make the chain creep along it.
+        guide_m = 2 * (layout.conveyor_x_m - layout.support_1_x_m + conv.push_stroke_m)
+        self.push_guides = [
+            pymunk.GrooveJoint(ram.a, ram.b, (0, 0), (guide_m, 0), ram.anchor_b)
+            for ram in self.push_rams
+        ]
+        self.end_bodies = []
+        for y in layout.end_support_y_centre_m.tolist():
+            body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+            body.position = (layout.support_1_x_m, y)
+            self.end_bodies.append(body)
+        # The end-zone pans (outside the TSRs) are pushed by their end support, one
+        # cylinder to each pan's centre; a pan dragged by the chain alone turns to its limit.
+        self.end_rams: dict[pymunk.PinJoint, int] = {}
+        rammed = layout.tsr_pan.min(), layout.tsr_pan.max()
+        starts, ends = layout.end_support_y_start_m, layout.end_support_y_end_m
+        for i, pan in enumerate(self.pans):
+            if rammed[0] <= i <= rammed[1]:
+                continue
+            y = pan.position.y
+            support = int(np.argmin(np.maximum(starts - y, y - ends)))  # covers, or nearest
+            body = self.end_bodies[support]
+            self.end_rams[make_cylinder(body, pan, (0, y - body.position.y), (0, 0))] = support
         self.push_line_m = [0.0] * len(self.push_rams)  # conveyor line last pushed to, per TSR
         plat = robots.platform
         self.platforms = []
@@ -337,30 +357,44 @@ class FaceWorld:
                 raise UserInputError(
                     "locked_tsrs", f"TSRs whose pans are within the push, got {j!r}"
                 )
+        # A locked TSR holds its pan (cylinder and guide) where it lies: the push stops there.
+        locked = [int(self.layout.tsr_pan[j]) for j in cmd.locked_tsrs]
+        if set(locked) & set(range(pushed_pans[0], pushed_pans[-1] + 1)):
+            raise UserInputError("locked_tsrs", f"TSRs whose pans are not pushed, got {locked!r}")
+        lo = max([lo, *(p + 1 for p in locked if p < pushed_pans[0])])
+        hi = min([hi, *(p for p in locked if p > pushed_pans[-1])])
+        window = range(lo, hi)
         space = self.space
         space.iterations = _PUSH_ITERATIONS
         pans = self.pans[lo:hi]
         space.add(*pans)
         held: list[FrictionPart] = []
         rams: list[pymunk.PinJoint] = []
+        ends: list[pymunk.Body] = []
         driven: list[tuple[pymunk.PinJoint, list[float]]] = []
         n = math.ceil(duration / self.dt_s - 1e-9)
         profile = drive_profile(1.0, duration, min(_PUSH_RAMP_S, duration / 2))
         share = profile(self.dt_s * np.arange(1, n + 1))[0]  # 0 → 1 along the push
-        for j in (*cmd.tsrs, *cmd.locked_tsrs):
-            ram = self.push_rams[j]
+        goals = {self.push_rams[j]: line for j in cmd.tsrs}
+        goals.update(self._bend_goals_m(cmd, pushed_pans, window, line))
+        for ram, goal in goals.items():
             ram.max_force = conv.push_force_n
-            start = _pin_length(ram)
-            ram.distance = start
-            if j in cmd.tsrs:
-                target = max(start, self._push_target_m(j, line))
-                driven.append((ram, (start + (target - start) * share).tolist()))
+            start = ram.distance = _pin_length(ram)
+            target = max(start, _ram_length_to_m(ram, self.layout.conveyor_x_m + goal))
+            driven.append((ram, (start + (target - start) * share).tolist()))
             rams.append(ram)
-            part = self.rigs[j].support_1
+            if ram in self.end_rams:
+                if ram.a not in ends:
+                    ends.append(ram.a)
+                continue
+            part = self.rigs[self.push_rams.index(ram)].support_1
             part.hold(space)
             held.append(part)
+        space.add(*ends)
+        guides = [self.push_guides[j] for j in cmd.tsrs]
+        rams_and_guides = [*rams, *guides]
         # Gauss-Seidel order: rams, then outwards from the pushed pans, edges last.
-        space.add(*rams)
+        space.add(*rams_and_guides)
         for i in range(pushed_pans[0], pushed_pans[-1] + 1):
             space.add(*self.pan_friction[i])
             if i < pushed_pans[-1]:
@@ -387,7 +421,7 @@ class FaceWorld:
             record_every=record_every,
             substeps=_PUSH_SUBSTEPS,
         )
-        space.remove(*edges, *rams)
+        space.remove(*edges, *rams_and_guides, *ends)
         for p in held:
             p.leave(space)
         for i in range(lo, hi - 1):
@@ -410,12 +444,52 @@ class FaceWorld:
             max(0, min(pans) - self._window), min(len(self.pans), max(pans) + self._window + 1)
         )
 
-    def _push_target_m(self, j: int, line_m: float) -> float:
-        """Push-cylinder length of TSR ``j`` that puts its pan's anchor on ``line_m``."""
-        ram = self.push_rams[j]
-        support = ram.a.position
-        anchor = ram.b.local_to_world(ram.anchor_b)
-        return math.hypot(self.layout.conveyor_x_m + line_m - support.x, anchor.y - support.y)
+    def _bend_goals_m(
+        self, cmd: PushConveyor, pushed_pans: list[int], window: range, line_m: float
+    ) -> dict[pymunk.PinJoint, float]:
+        """Offsets the other push cylinders in ``window`` bring their pans to: the S-bend.
+
+        On each side of the pushed pans the bend is planned as the tent of
+        :func:`sbend_joint_drops_m` from the new line down to the joint where the chain
+        leaves the window (at a locked TSR's pan, or the chain's end), at most ``_BEND_ARTICULATION`` of the
+        limit per joint. A cylinder whose pan lies on or ahead of that plan floats, and
+        none reaches past its stroke. A bend laid by
+        its own cylinders moves each pan against its own friction; dragged by the
+        pushed pans alone, its joints reach the limit next to them and the rest of it
+        turns as one lever.
+        """
+        lay = self.layout
+        length, half = lay.pan_length_m, lay.pan_length_m / 2
+        cap = _BEND_ARTICULATION * self.alpha_rad
+        stroke = self.scenario.robots.conveyor.push_stroke_m
+        skip = {self.push_rams[j] for j in cmd.tsrs}
+        seats = [
+            (ram, int(lay.tsr_pan[j]), self.rigs[j].support_1.body.position.x)
+            for j, ram in enumerate(self.push_rams)
+        ]
+        seats += [(ram, self.pans.index(ram.b), ram.a.position.x) for ram in self.end_rams]
+        goals: dict[pymunk.PinJoint, float] = {}
+        for first, edge, sign in (
+            (pushed_pans[0], window.start, -1.0),
+            (pushed_pans[-1], window.stop - 1, 1.0),
+        ):
+            n = abs(first - edge)
+            joint_y = self.pans[first].position.y + sign * (half + length * np.arange(n + 1))
+            leave = self.pans[edge].local_to_world((0, sign * half)).x - lay.conveyor_x_m
+            plan = line_m - sbend_joint_drops_m(n, length, line_m - leave, cap)
+            if sign < 0:
+                joint_y, plan = joint_y[::-1], plan[::-1]
+            for ram, pan, reaction_x in seats:
+                if ram in skip or pan == first or not min(first, edge) <= pan <= max(first, edge):
+                    continue
+                anchor = ram.b.local_to_world(ram.anchor_b)
+                goal = min(
+                    float(np.interp(anchor.y, joint_y, plan)),
+                    reaction_x - lay.support_1_x_m + stroke,
+                )
+                if goal > anchor.x - lay.conveyor_x_m + _BEND_MIN_PUSH_M:
+                    goals[ram] = goal
+        return goals
 
     def _chain_edges(self, lo: int, hi: int) -> list[pymunk.Constraint]:
         """Hold the chain's ends within a push across the face, free along it, limited in yaw."""
@@ -510,6 +584,8 @@ class FaceWorld:
         if not (math.isfinite(cmd.stroke_m) and cmd.stroke_m > 0):
             raise UserInputError("stroke_m", f"a move > 0 m, got {cmd.stroke_m!r}")
         self.end_support_x_m[cmd.index] += cmd.stroke_m
+        body = self.end_bodies[cmd.index]
+        body.position = (float(self.end_support_x_m[cmd.index]), body.position.y)
         y = float(self.layout.end_support_y_centre_m[cmd.index])
         xy = np.array([[self.end_support_x_m[cmd.index], y]])
         duration = self.scenario.robots.end_supports.move_time_s
@@ -579,9 +655,7 @@ class FaceWorld:
                 if force > peak:
                     peak = force
                 if force >= _STALL_FORCE_FRACTION * pin.max_force:
-                    lag = abs(_pin_length(pin) - pin.distance)
-                    if lag > _STALL_LAG_M:
-                        stalled |= not pans or lag > _STALL_PUSH_LAG_M or self._past_limit(pans)
+                    stalled |= abs(_pin_length(pin) - pin.distance) > _STALL_LAG_M
             if total > peak_total:
                 peak_total = total
             if rec is not None and (k + 1) % record_every == 0:
@@ -632,12 +706,6 @@ class FaceWorld:
             else rec.freeze(steps // record_every, self.dt_s * record_every),
         )
 
-    def _past_limit(self, pans: list[pymunk.Body]) -> bool:
-        """Whether a joint between ``pans`` is forced past the articulation limit."""
-        angles = [p.angle for p in pans]
-        worst = max(abs(b - a) for a, b in zip(angles[:-1], angles[1:], strict=True))
-        return worst > _STALL_JOINT_RATIO * self.alpha_rad
-
     def _setting_pressure_pa(self, part: FrictionPart) -> float:
         """Base setting pressure of a TSR part; a platform's (weight over its plan area)."""
         for rig in self.rigs:
@@ -646,6 +714,13 @@ class FaceWorld:
             if part is rig.support_2:
                 return rig.pressure_pa[1]
         return part.normal_n / (self.layout.platform_length_m * self.layout.section_width_m)
+
+
+def _ram_length_to_m(ram: pymunk.PinJoint, x_m: float) -> float:
+    """Push-cylinder length that puts its pan's anchor on the line ``x_m`` (plan x)."""
+    support = ram.a.local_to_world(ram.anchor_a)
+    anchor = ram.b.local_to_world(ram.anchor_b)
+    return math.hypot(x_m - support.x, anchor.y - support.y)
 
 
 def _pin_length(pin: pymunk.PinJoint) -> float:
