@@ -58,6 +58,7 @@ from facesim.physics.commands import (
 from facesim.physics.parts import FrictionPart, make_cylinder
 from facesim.physics.trace import FaceRecorder, FaceTrace
 from facesim.physics.tsr import SOLVER_ITERATIONS, TsrRig
+from facesim.scenario import derived
 from facesim.scenario.schema import Scenario
 
 __all__ = [
@@ -77,11 +78,16 @@ _STALL_FORCE_FRACTION = 0.999
 _STALL_LAG_M = 1e-3  # a cylinder at its limit force this far behind its stroke has stalled
 _SLIP_DISTANCE_M = 1e-3  # a set part that slides more than 1 mm has slipped
 _PUSH_RAMP_S = 1.0  # assumed: push cylinders reach their speed in 1 s
-_LIMIT_INSET = 0.97  # solver limit / articulation limit; measured overshoot stays below 2 %
+_LIMIT_INSET = 0.85  # solver limit / articulation limit; see module doc
 _PUSH_SUBSTEPS = 2
 _LIMIT_MAX_BIAS_RAD_S = 1e-3  # undo an overshoot gently, not by a force spike at the next push
 _PUSH_ITERATIONS = 20
-_BEND_ARTICULATION = 0.9  # assumed: a planned S-bend keeps 10 % of each joint's articulation
+# A push cylinder loaded past twice its pans' friction (derived.conveyor_push_n) drives
+# the chain against its articulation limits; the rest of that push is solved this finely.
+_ACCURATE_LOAD = 2.0
+_ACCURATE_ITERATIONS = 200
+_ACCURATE_SUBSTEPS = 8
+_BEND_ARTICULATION = 0.8  # assumed: a planned S-bend keeps 20 % of each joint's articulation
 _BEND_MIN_PUSH_M = 1e-3  # a bend cylinder whose pan is this close to its plan floats
 
 
@@ -189,6 +195,7 @@ class FaceWorld:
         self.cutter.position = (layout.conveyor_x_m, layout.cutter_y_m)
         self.end_support_x_m = np.full(layout.n_end_supports, layout.support_1_x_m)
         self._window = layout.sbend_min_pans + 2
+        self._accurate_push_n = _ACCURATE_LOAD * derived.conveyor_push_n(scenario)
 
     # -- state, read as arrays ----------------------------------------------------------
 
@@ -420,6 +427,7 @@ class FaceWorld:
             record=record,
             record_every=record_every,
             substeps=_PUSH_SUBSTEPS,
+            accurate_above_n=self._accurate_push_n,
         )
         space.remove(*edges, *rams_and_guides, *ends)
         for p in held:
@@ -604,11 +612,14 @@ class FaceWorld:
         record_every: int = 1,
         substeps: int = 1,
         group_margin: bool = False,
+        accurate_above_n: float = math.inf,
     ) -> MoveResult:
         """Step the space along the driven cylinders' targets; watch for stalls and slips.
 
         Each step of ``dt_s`` is ``substeps`` space steps along a linear share of the
         step's target change. ``group_margin`` counts the set parts' friction together.
+        From the step a driven cylinder's force passes ``accurate_above_n`` on, the space
+        is solved in ``_ACCURATE_SUBSTEPS`` of ``_ACCURATE_ITERATIONS`` each.
         """
         dt = self.dt_s / substeps
         inv_dt = 1.0 / dt
@@ -656,6 +667,12 @@ class FaceWorld:
                     peak = force
                 if force >= _STALL_FORCE_FRACTION * pin.max_force:
                     stalled |= abs(_pin_length(pin) - pin.distance) > _STALL_LAG_M
+            if peak > accurate_above_n and substeps < _ACCURATE_SUBSTEPS:
+                self.space.iterations = _ACCURATE_ITERATIONS
+                substeps = _ACCURATE_SUBSTEPS
+                dt = self.dt_s / substeps
+                inv_dt = 1.0 / dt
+                fractions = [(s + 1) / substeps for s in range(substeps)]
             if total > peak_total:
                 peak_total = total
             if rec is not None and (k + 1) % record_every == 0:

@@ -193,24 +193,23 @@ def platform_friction_n(scenario: Scenario) -> float:
 
 
 def conveyor_push_n(scenario: Scenario) -> float:
-    """Force in N one push cylinder needs: floor friction of the pans a section's push moves.
+    """Force in N the most loaded push cylinder needs: floor friction of the pans it moves.
 
-    A push moves the section's own pans (``section_width_m / pan_length_m``) to the new
-    line and drags the S-bend that follows them on the side not yet pushed: the fewest
-    pans that offset the chain by one push stroke (the web, or web / partial pushes) at
-    the articulation limit, at most the rest of the face. Every moving pan slides on the
-    floor at μ·m·g; the section's push cylinders (one per TSR) share the sum equally.
-    Bending resistance (the pans' yaw friction) and the chain's inertia at the push
-    speed are neglected. Assumed: the pans already on the new line and the chain beyond
-    the S-bend stay where they are.
+    A push lays its S-bend with every push cylinder in the bend (``physics.face``), so
+    each pan slides against its own floor friction μ·m·g, carried by its own cylinders:
+    a TSR's, or its end support's in an end zone. A pan with no cylinder of its own is
+    carried half by the nearest pan with cylinders on either side. The stroke does not
+    enter (Coulomb friction); the pans' yaw friction as the bend turns them and their
+    inertia at the push speed are neglected.
     """
-    face = scenario.face
+    lay = layout.FaceLayout.from_scenario(scenario)
     conveyor = scenario.robots.conveyor
-    stroke = face.web_depth_m / max(1, scenario.strategy.partial_pushes)
-    section_pans = face.section_width_m / conveyor.pan_length_m
-    face_pans = math.ceil(face.length_m / conveyor.pan_length_m - 1e-9)
-    bend_pans = layout.sbend_min_pans(stroke, conveyor.pan_length_m, conveyor.max_articulation_deg)
-    moving = section_pans + min(bend_pans, max(0.0, face_pans - section_pans))
-    cylinders = max(1.0, round(face.section_width_m / face.tsr_width_m))
+    cylinders = np.bincount(lay.tsr_pan, minlength=lay.n_pans).astype(float)
+    pans = np.arange(lay.n_pans)
+    cylinders[(pans < lay.tsr_pan.min()) | (pans > lay.tsr_pan.max())] = 1.0
+    carried = (cylinders > 0).astype(float)  # pans' friction each pan's cylinders carry
+    rammed = np.flatnonzero(cylinders > 0)
+    for pan in np.flatnonzero(cylinders == 0):
+        carried[[rammed[rammed < pan].max(), rammed[rammed > pan].min()]] += 0.5
     friction = conveyor.floor_friction * conveyor.pan_mass_kg * scenario.robots.tsr.model.g
-    return friction * moving / cylinders
+    return friction * float(np.max(carried[rammed] / cylinders[rammed]))

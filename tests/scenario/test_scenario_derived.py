@@ -113,12 +113,15 @@ def test_group_holding_and_platform_friction() -> None:
     assert derived.group_holding_force_n(s) / 1e3 == pytest.approx(2 * (907.0 + 1032.9), abs=0.2)
     assert derived.platform_friction_n(s) == pytest.approx(0.3 * 12_000 * 9.81)
     assert derived.pull_limit_n(s) == pytest.approx(600e3 / 1.3)
-    # A 4 m section of 1.5 m pans (8/3 pans) and the 11-pan S-bend of a 0.8 m web at 1°,
-    # 1500 kg each at μ = 0.4, shared by the section's two push cylinders: 40.2 kN.
-    assert derived.conveyor_push_n(s) == pytest.approx(0.4 * 1500 * 9.81 * (8 / 3 + 11) / 2)
-    # Two partial pushes of 0.4 m need a 7-pan S-bend.
+    # Every pan in the S-bend is pushed by its own cylinder; a 1.5 m pan with no TSR
+    # over it (one in four, for 2 m TSRs) is carried half by each neighbour's cylinder:
+    # 1.5 pans of 1500 kg at μ = 0.4, 8.83 kN, on every face length and push stroke.
+    pan_n = 0.4 * 1500 * 9.81
+    assert derived.conveyor_push_n(s) == pytest.approx(1.5 * pan_n)
     halves = s.with_overrides({"strategy.partial_pushes": 2})
-    assert derived.conveyor_push_n(halves) == pytest.approx(0.4 * 1500 * 9.81 * (8 / 3 + 7) / 2)
-    # On a 15 m face (10 pans) the bend is cut short by the face: all 10 pans move.
+    assert derived.conveyor_push_n(halves) == pytest.approx(1.5 * pan_n)
     short = s.with_overrides({"face.length_m": 15.0, "face.roof.criterion": "fixed"})
-    assert derived.conveyor_push_n(short) == pytest.approx(0.4 * 1500 * 9.81 * 10 / 2)
+    assert derived.conveyor_push_n(short) == pytest.approx(1.5 * pan_n)
+    # 3 m pans under 2 m TSRs: every pan has one or two cylinders; a lone one carries its pan.
+    long_pans = s.with_overrides({"robots.conveyor.pan_length_m": 3.0, "face.length_m": 36.0})
+    assert derived.conveyor_push_n(long_pans) == pytest.approx(pan_n)
