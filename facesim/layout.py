@@ -41,27 +41,36 @@ def sbend_offset_m(n_pans: int, pan_length_m: float, max_articulation_deg: float
 
 
 def sbend_joint_drops_m(
-    n_pans: int, pan_length_m: float, drop_m: float, max_joint_rad: float
+    n_pans: int,
+    pan_length_m: float,
+    drop_m: float,
+    max_joint_rad: float,
+    end_turn_rad: float = 0.0,
 ) -> np.ndarray:
     """Drop in m of each of the ``n_pans + 1`` joints of a planned S-bend below its line.
 
-    The plan is the tent of :func:`sbend_offset_m` at a joint angle β: pan k turns
-    ``β·min(k, n + 1 − k)``, so every joint bends by β and the bend's ends stay square
-    to the face. β is the smallest that drops the bend by ``drop_m``, at most
-    ``max_joint_rad``: a bend that needs more drops only as far as that allows.
+    The plan is the tent of :func:`sbend_offset_m` at a joint angle β, leaning to meet
+    the pan beyond the bend at its turn ``end_turn_rad``: pan k turns
+    ``β·min(k, n + 1 − k) + end_turn·k / (n + 1)``, so every joint bends by β plus a
+    share of the end turn. β ≥ 0 is the one that drops the bend by ``drop_m``, at most
+    what keeps every joint within ``max_joint_rad``: a bend that needs more drops only as
+    far as that allows.
     """
+    if n_pans < 1:
+        return np.zeros(1)
     k = np.arange(1, n_pans + 1)
-    turns = np.minimum(k, n_pans + 1 - k)
-    if n_pans < 1 or drop_m <= 0:
-        return np.zeros(max(n_pans, 0) + 1)
+    tent = np.minimum(k, n_pans + 1 - k)
+    lean = end_turn_rad * k / (n_pans + 1)
 
     def drops(beta: float) -> np.ndarray:
-        return np.concatenate(([0.0], np.cumsum(pan_length_m * np.sin(beta * turns))))
+        return np.concatenate(([0.0], np.cumsum(pan_length_m * np.sin(beta * tent + lean))))
 
-    lo, hi = 0.0, min(max_joint_rad, 0.5 * math.pi / turns.max())
+    lo, hi = 0.0, max(0.0, max_joint_rad - abs(end_turn_rad) / (n_pans + 1))
     if drops(hi)[-1] <= drop_m:
         return drops(hi)
-    for _ in range(60):  # bisection: the drop rises with β on [0, hi]
+    if drops(lo)[-1] >= drop_m:
+        return drops(lo)
+    for _ in range(60):  # bisection: the drop rises with β on [0, cap]
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if drops(mid)[-1] < drop_m else (lo, mid)
     return drops(hi)

@@ -12,6 +12,7 @@ from facesim.errors import UserInputError
 from facesim.layout import (
     FaceLayout,
     sbend_fits,
+    sbend_joint_drops_m,
     sbend_min_length_m,
     sbend_min_pans,
     sbend_offset_m,
@@ -90,6 +91,25 @@ def test_sbend_length_at_one_degree() -> None:
     assert sbend_fits(20.0, 0.8, 1.5, 1.0)
     assert not _layout(15.0).sbend_fits
     assert _layout(40.0).sbend_fits
+
+
+def test_planned_sbend_drops_by_equal_joint_angles() -> None:
+    alpha = math.radians(1.0)
+    drops = sbend_joint_drops_m(13, 1.5, 0.8, 0.8 * alpha)
+    assert drops.shape == (14,)
+    assert drops[0] == 0.0
+    assert drops[-1] == pytest.approx(0.8, abs=1e-9)
+    yaw = np.arcsin(np.diff(drops) / 1.5)  # pan k turns β·min(k, 14 − k)
+    joints = np.diff(np.concatenate(([0.0], yaw, [0.0])))
+    # 13 pans drop 0.8 m at β ≈ 0.8 / (1.5 · 49) rad = 0.624° (sin β ≈ β), at every joint.
+    assert np.abs(joints) == pytest.approx(np.full(14, joints[0]), rel=1e-12)
+    assert joints[0] == pytest.approx(0.8 / (1.5 * 49), rel=1e-3)
+    # Past the cap the plan drops only as far as the cap allows: the tent of 9 pans.
+    capped = sbend_joint_drops_m(9, 1.5, 0.8, 0.8 * alpha)
+    assert capped[-1] == pytest.approx(sbend_offset_m(9, 1.5, 0.8), rel=1e-9)
+    assert capped[-1] < 0.8
+    assert sbend_joint_drops_m(0, 1.5, 0.8, alpha).tolist() == [0.0]
+    assert sbend_joint_drops_m(5, 1.5, 0.0, alpha).tolist() == [0.0] * 6
 
 
 def test_sbend_shortens_with_articulation() -> None:

@@ -356,7 +356,18 @@ class FaceWorld:
                 f"from offset {start_line!r} by {stroke!r}",
             )
         duration = stroke / conv.push_speed_m_per_s
-        pushed_pans = sorted({int(self.layout.tsr_pan[j]) for j in cmd.tsrs})
+        # The end zones go with the face-end TSRs, pushed by their end supports.
+        sides = {side for side, j in ((0, 0), (1, len(self.rigs) - 1)) if j in cmd.tsrs}
+        stroke_m = conv.push_stroke_m
+        end_goals = {
+            ram: min(line, ram.a.position.x - s1_x0 + stroke_m)
+            for ram, support in self.end_rams.items()
+            if self.layout.end_support_side[support] in sides
+        }
+        pushed_pans = sorted(
+            {int(self.layout.tsr_pan[j]) for j in cmd.tsrs}
+            | {self.pans.index(ram.b) for ram in end_goals}
+        )
         window = self.push_window(cmd.tsrs)
         lo, hi = window.start, window.stop
         for j in cmd.locked_tsrs:
@@ -382,8 +393,8 @@ class FaceWorld:
         n = math.ceil(duration / self.dt_s - 1e-9)
         profile = drive_profile(1.0, duration, min(_PUSH_RAMP_S, duration / 2))
         share = profile(self.dt_s * np.arange(1, n + 1))[0]  # 0 → 1 along the push
-        goals = {self.push_rams[j]: line for j in cmd.tsrs}
-        goals.update(self._bend_goals_m(cmd, pushed_pans, window, line))
+        goals = {self.push_rams[j]: line for j in cmd.tsrs} | end_goals
+        goals |= self._bend_goals_m(set(goals), pushed_pans, window, line)
         for ram, goal in goals.items():
             ram.max_force = conv.push_force_n
             start = ram.distance = _pin_length(ram)
@@ -453,13 +464,14 @@ class FaceWorld:
         )
 
     def _bend_goals_m(
-        self, cmd: PushConveyor, pushed_pans: list[int], window: range, line_m: float
+        self, pushed: set[pymunk.PinJoint], pushed_pans: list[int], window: range, line_m: float
     ) -> dict[pymunk.PinJoint, float]:
         """Offsets the other push cylinders in ``window`` bring their pans to: the S-bend.
 
         On each side of the pushed pans the bend is planned as the tent of
         :func:`sbend_joint_drops_m` from the new line down to the joint where the chain
-        leaves the window (at a locked TSR's pan, or the chain's end), at most ``_BEND_ARTICULATION`` of the
+        leaves the window (at a locked TSR's pan, or the chain's end), leaning to meet the
+        pan beyond, at most ``_BEND_ARTICULATION`` of the
         limit per joint. A cylinder whose pan lies on or ahead of that plan floats, and
         none reaches past its stroke. A bend laid by
         its own cylinders moves each pan against its own friction; dragged by the
@@ -470,7 +482,6 @@ class FaceWorld:
         length, half = lay.pan_length_m, lay.pan_length_m / 2
         cap = _BEND_ARTICULATION * self.alpha_rad
         stroke = self.scenario.robots.conveyor.push_stroke_m
-        skip = {self.push_rams[j] for j in cmd.tsrs}
         seats = [
             (ram, int(lay.tsr_pan[j]), self.rigs[j].support_1.body.position.x)
             for j, ram in enumerate(self.push_rams)
@@ -484,11 +495,14 @@ class FaceWorld:
             n = abs(first - edge)
             joint_y = self.pans[first].position.y + sign * (half + length * np.arange(n + 1))
             leave = self.pans[edge].local_to_world((0, sign * half)).x - lay.conveyor_x_m
-            plan = line_m - sbend_joint_drops_m(n, length, line_m - leave, cap)
+            beyond = edge + int(sign)
+            turn = sign * self.pans[beyond].angle if 0 <= beyond < len(self.pans) else 0.0
+            drops = sbend_joint_drops_m(n, length, line_m - leave, cap, turn)
+            plan = line_m - np.maximum(drops, 0.0)  # never ahead of the new line
             if sign < 0:
                 joint_y, plan = joint_y[::-1], plan[::-1]
             for ram, pan, reaction_x in seats:
-                if ram in skip or pan == first or not min(first, edge) <= pan <= max(first, edge):
+                if ram in pushed or pan == first or not min(first, edge) <= pan <= max(first, edge):
                     continue
                 anchor = ram.b.local_to_world(ram.anchor_b)
                 goal = min(

@@ -16,6 +16,7 @@ from facesim.physics.face import (
     PullPlatform,
     PushConveyor,
 )
+from facesim.scenario import derived
 from facesim.scenario.schema import (
     FaceParams,
     PlatformParams,
@@ -42,31 +43,59 @@ def test_face_world_builds(length_m: float, tsrs: int, pans: int) -> None:
     assert len(world.space.bodies) == 0  # an idle face keeps every body out of the space
 
 
-# A joint may pass the articulation limit by at most this factor on any step (measured:
-# 1.027 for one pan, 1.028 against locked neighbours; pymunk corrects only past a limit).
-LIMIT_TOLERANCE = 1.03
-
-
 def _joint_ratio_per_step(world: FaceWorld, trace_angles: np.ndarray) -> np.ndarray:
+    """Largest pan-joint articulation on each recorded step, over the articulation limit."""
     return np.abs(np.diff(trace_angles, axis=1)).max(axis=1) / world.alpha_rad
 
 
-def test_push_bends_the_chain_within_the_articulation_limit_on_every_step() -> None:
+def test_push_while_its_neighbours_hold_bends_the_chain_within_the_articulation_limit() -> None:
     world = _world(40.0)
-    result = world.run(PushConveyor((8,), 0.8), record=True)
+    pans = world.layout.tsr_pan
+    window = world.push_window((0,))
+    holding = max(j for j in range(world.layout.n_tsrs) if pans[j] < window.stop)  # TSR 10
+    before = world.sbend_offset_m()
+    result = world.run(PushConveyor((0,), 0.8, locked_tsrs=(holding,)), record=True)
     assert not result.stalled
-    assert not result.slipped  # support 1 holds 907 kN against ~115 kN
+    assert not result.slipped
     assert result.duration_s == pytest.approx(0.8 / 0.02)
     offsets = world.sbend_offset_m()
-    pushed = int(world.layout.tsr_pan[8])
-    assert offsets[pushed] == pytest.approx(0.8, abs=0.01)
-    assert abs(offsets[0]) < 0.02  # the chain end is drawn in, it is not pushed
+    assert offsets[pans[0]] == pytest.approx(0.8, abs=0.005)
+    assert offsets[0] == pytest.approx(0.8, abs=0.02)  # the end support pushes the end zone
+    assert offsets[pans[holding] :] == pytest.approx(before[pans[holding] :], abs=1e-6)
+    # One S-bend from the new line down to the holding neighbour, with no kink in it.
+    bend = offsets[pans[0] : pans[holding] + 1]
+    assert np.all(np.diff(bend) <= 2e-3)
     ratio = _joint_ratio_per_step(world, result.trace.pan_angle_rad)
     assert ratio.size == 800
-    assert ratio.max() <= LIMIT_TOLERANCE
-    assert ratio[-1] >= 0.95  # the bend uses the articulation it has
-    assert np.abs(world.joint_angles_rad()).max() <= LIMIT_TOLERANCE * math.radians(1.0)
-    assert 80e3 < result.peak_cylinder_force_n < 200e3
+    assert ratio.max() <= 1.0  # measured 0.850: every step, from the physics
+    assert ratio[-1] >= 0.6  # the bend uses the articulation it has
+    # Every cylinder in the bend moves its own pans: no lever loads up the pushed one.
+    closed_form = derived.conveyor_push_n(world.scenario)
+    assert closed_form < result.peak_cylinder_force_n < 2 * closed_form
+
+
+def test_pushes_across_the_face_keep_the_chain_within_the_limit_and_in_place() -> None:
+    world = _world(30.0)
+    lay = world.layout
+    closed_form = derived.conveyor_push_n(world.scenario)
+    for section in range(lay.n_sections):
+        result = world.run(PushConveyor(lay.tsrs_of_section(section), 0.8), record=True)
+        assert not result.stalled
+        assert _joint_ratio_per_step(world, result.trace.pan_angle_rad).max() <= 1.0
+        assert result.peak_cylinder_force_n < 2 * closed_form
+    # The whole conveyor, end zones included, is on the new line, where it was along the face.
+    assert world.sbend_offset_m() == pytest.approx(np.full(lay.n_pans, 0.8), abs=0.02)
+    assert world.pan_xy_m()[:, 1] == pytest.approx(lay.pan_y_centre_m, abs=0.01)
+
+
+def test_bend_cylinders_carry_their_own_pans_friction() -> None:
+    world = _world(30.0)
+    result = world.run(PushConveyor((4, 5), 0.8), record=True)
+    plateau = np.median(result.trace.cylinder_force_n[100:-100], axis=0)
+    # The two pushed cylinders come first; the bend's pull adds to them (measured 1.13×).
+    closed_form = derived.conveyor_push_n(world.scenario)
+    assert plateau[2:].max() == pytest.approx(closed_form, rel=0.03)
+    assert plateau[:2].max() < 1.25 * closed_form
 
 
 def test_push_against_locked_neighbours_stalls_at_the_cylinder_limit() -> None:
@@ -74,10 +103,20 @@ def test_push_against_locked_neighbours_stalls_at_the_cylinder_limit() -> None:
     result = world.run(PushConveyor((4,), 0.8, locked_tsrs=(3, 5)), record=True)
     assert result.stalled
     assert result.peak_cylinder_force_n == pytest.approx(200e3, rel=1e-3)
-    assert world.sbend_offset_m()[int(world.layout.tsr_pan[4])] < 0.1
-    assert _joint_ratio_per_step(world, result.trace.pan_angle_rad).max() <= LIMIT_TOLERANCE
+    assert world.sbend_offset_m()[int(world.layout.tsr_pan[4])] < 0.01
+    assert _joint_ratio_per_step(world, result.trace.pan_angle_rad).max() <= 1.0
     # The stalled cylinder keeps the extension it reached, not the one it was told.
-    assert world.push_extension_m[4] < 0.1
+    assert world.push_extension_m[4] < 0.01
+
+
+def test_push_whose_bend_does_not_fit_between_holding_neighbours_stalls() -> None:
+    world = _world(40.0)
+    # 9 pans to either holding TSR: too few for a 0.8 m bend within the limit.
+    result = world.run(PushConveyor((8,), 0.8, locked_tsrs=(0, 17)), record=True)
+    assert result.stalled
+    assert result.peak_cylinder_force_n == pytest.approx(200e3, rel=1e-3)
+    assert world.sbend_offset_m()[int(world.layout.tsr_pan[8])] < 0.1
+    assert _joint_ratio_per_step(world, result.trace.pan_angle_rad).max() <= 1.0  # 0.857
 
 
 def test_group_holds_while_pulling_its_platform() -> None:
