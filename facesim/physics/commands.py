@@ -17,9 +17,10 @@ class PushConveyor:
     Offsets are advances from the initial conveyor line. ``from_offset_m`` is the
     conveyor line before the push (None: the line the world last pushed these TSRs'
     pans to). Each push cylinder extends only as far as its pan still has to go, so
-    pans already dragged ahead by a neighbour's S-bend need less extension. The push
-    takes ``stroke_m`` / push speed. ``locked_tsrs`` keep their push cylinders locked;
-    every other cylinder floats.
+    pans a neighbour's S-bend already laid ahead need less extension. The other
+    cylinders within the S-bend lay it as planned, and the face-end TSRs take their end
+    zone along (``FaceWorld``). The push takes ``stroke_m`` / push speed.
+    ``locked_tsrs`` hold their pans where they lie: the push reaches no further.
     """
 
     tsrs: tuple[int, ...]
@@ -80,6 +81,7 @@ class MoveResult:
     ``peak_total_force_n`` the largest sum over the driven cylinders on one step;
     ``friction_margin`` is the set parts' static friction over the largest force they
     resisted, minus one (per part, the least; a pull counts the group together).
+    ``peak_articulation_rad`` is the largest pan-joint angle on any step of a push.
     """
 
     duration_s: float
@@ -93,6 +95,7 @@ class MoveResult:
     bodies: tuple[str, ...]
     final_xy_m: np.ndarray
     trace: FaceTrace | None = None
+    peak_articulation_rad: float = 0.0
 
 
 def still_result(

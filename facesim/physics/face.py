@@ -7,25 +7,39 @@ idle face costs nothing and a step costs the same on a 15 m and a 200 m face.
 - TSRs are :class:`TsrRig` s (two friction parts and their moving cylinders).
 - Pans are dynamic bodies joined by PivotJoints with a RotaryLimitJoint (the
   articulation limit), each with floor friction by the pivot idiom. A push brings in
-  the pans within one S-bend length plus two of the pushed pans; the chain beyond them
-  is held where it lies across the face (x) but free to be drawn along it (y), with
-  the articulation limit against the first pan outside.
-- The push is quasi-static (0.02 m/s against kN of friction), so the pans' yaw
-  inertia plays no part in it; it is scaled up to keep pymunk's iterative solver well
-  conditioned along the chain, the constraints are ordered from the pushed pans
-  outwards (Gauss-Seidel then carries the push along the chain within one sweep) and
-  the push is stepped in sub-steps. pymunk's RotaryLimitJoint acts only once a joint
-  is past its limit, so the limit in the solver sits ``_LIMIT_INSET`` inside the
-  articulation limit: the correction lands within it.
-- A push cylinder joins each TSR's support 1 to its pan. A push brings the pans to
-  an absolute conveyor line (their offset from the initial line): each cylinder
-  extends from wherever it is to what puts its pan on the line, so a pan the S-bend
-  of a neighbour's push dragged ahead needs less, and the extension is always the
-  geometry (an advance of support 1 closes it by the advance). Pulling cylinders
-  join each TSR's support 2 to its section's platform, a friction part on the floor
-  that may yaw, so the two parallel cylinders share its pull equally (with the yaw
-  locked the split is statically indeterminate and pymunk loads one cylinder more
-  than the other).
+  the pans within one S-bend length plus two of the pushed pans (or up to a locked
+  TSR's pan, which holds); the chain beyond them is held where it lies across the
+  face (x) but free to be drawn along it (y), with the articulation limit against the
+  first pan outside.
+- A push cylinder joins each TSR's support 1 to its pan, and the end-zone pans have
+  one each on their end support. A push brings the pushed pans to an absolute
+  conveyor line (their offset from the initial line), and *lays the S-bend with the
+  other cylinders in the window*: on each side the bend is planned as a tent of equal
+  joint angles (``_BEND_ARTICULATION`` of the limit) from the new line down to where
+  the chain leaves the window, and every cylinder whose pan lies behind the plan
+  extends to it, in step with the pushed ones. So each pan slides against its own
+  friction (``derived.conveyor_push_n``). Dragged by the pushed pans alone, a chain
+  with friction bends to its limit at the joints next to them and the rest turns as
+  one lever: that gave 200 kN pushes against 40 kN of friction. The end zones go with
+  the face-end TSRs. The pushed TSRs' relay bars run in a guide along x on support 1,
+  so the pushed pans keep their place along the face; without it the chain crept
+  1.4 m along the face in an 8 h shift.
+- pymunk's RotaryLimitJoint acts only once a joint is past its limit, and an
+  iterative solver lets it yield under load, so the solver limit sits at
+  ``_LIMIT_INSET`` of the articulation limit, and once a push cylinder carries more
+  than ``_ACCURATE_LOAD`` times its pans' friction (it is pushing the chain against
+  its limits, towards a stall) the rest of that push is solved in
+  ``_ACCURATE_SUBSTEPS`` sub-steps of ``_ACCURATE_ITERATIONS``. Measured over 402
+  pushes against locked neighbours on 15–200 m faces, every one stalled at the
+  cylinder limit with no joint past 0.903 of the articulation limit; in 8 h shifts
+  the joints stay within 0.874 of it. Pans keep their real yaw inertia: scaled up,
+  the bend's cylinders fight each other through the stiffened pans. The constraints
+  are added from the pushed pans outwards, so one Gauss-Seidel sweep carries the push
+  along the chain.
+- Pulling cylinders join each TSR's support 2 to its section's platform, a friction
+  part on the floor that may yaw, so the two parallel cylinders share its pull equally
+  (with the yaw locked the split is statically indeterminate and pymunk loads one
+  cylinder more than the other).
 - A set part has slipped when its friction saturated and it slid more than
   ``_SLIP_DISTANCE_M`` during a command: the iterative solver lets a part that holds
   well within its friction creep by solver residuals, which is not a slip.
@@ -647,7 +661,7 @@ class FaceWorld:
         previous = [pin.distance for pin, _ in driven]
         fractions = [(s + 1) / substeps for s in range(substeps)]
         along = [0.0] * len(moving_parts)  # the moving parts start at rest
-        peak = peak_total = 0.0
+        peak = peak_total = articulation = 0.0
         stalled = False
         rows = n // record_every
         rec = (
@@ -681,6 +695,10 @@ class FaceWorld:
                     peak = force
                 if force >= _STALL_FORCE_FRACTION * pin.max_force:
                     stalled |= abs(_pin_length(pin) - pin.distance) > _STALL_LAG_M
+            if pans:
+                angles = [pan.angle for pan in pans]
+                bent = max(abs(b - a) for a, b in zip(angles[:-1], angles[1:], strict=True))
+                articulation = max(articulation, bent)
             if peak > accurate_above_n and substeps < _ACCURATE_SUBSTEPS:
                 self.space.iterations = _ACCURATE_ITERATIONS
                 substeps = _ACCURATE_SUBSTEPS
@@ -735,6 +753,7 @@ class FaceWorld:
             trace=None
             if rec is None
             else rec.freeze(steps // record_every, self.dt_s * record_every),
+            peak_articulation_rad=articulation,
         )
 
     def _setting_pressure_pa(self, part: FrictionPart) -> float:

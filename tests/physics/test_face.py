@@ -66,6 +66,7 @@ def test_push_while_its_neighbours_hold_bends_the_chain_within_the_articulation_
     ratio = _joint_ratio_per_step(world, result.trace.pan_angle_rad)
     assert ratio.size == 800
     assert ratio.max() <= 1.0  # measured 0.850: every step, from the physics
+    assert result.peak_articulation_rad == pytest.approx(ratio.max() * world.alpha_rad)
     assert ratio[-1] >= 0.6  # the bend uses the articulation it has
     # Every cylinder in the bend moves its own pans: no lever loads up the pushed one.
     closed_form = derived.conveyor_push_n(world.scenario)
@@ -114,7 +115,9 @@ def test_push_whose_bend_does_not_fit_between_holding_neighbours_stalls() -> Non
     assert result.stalled
     assert result.peak_cylinder_force_n == pytest.approx(200e3, rel=1e-3)
     assert world.sbend_offset_m()[int(world.layout.tsr_pan[8])] < 0.1
-    assert _joint_ratio_per_step(world, result.trace.pan_angle_rad).max() <= 1.0  # 0.857
+    ratio = _joint_ratio_per_step(world, result.trace.pan_angle_rad)
+    assert ratio.max() <= 1.0  # measured 0.857
+    assert result.peak_articulation_rad == pytest.approx(ratio.max() * world.alpha_rad)
 
 
 def test_group_holds_while_pulling_its_platform() -> None:

@@ -1,0 +1,111 @@
+"""Conveyor push benchmark: articulation, push force and cost, per face length.
+
+Two sets, at full size (the tests run one 30 m pass and single locked pushes):
+
+- *passes*: the face is pushed section by section, left to right, for ``PASSES``
+  webs, the supports and end supports advancing a web after each pass (the `paper`
+  strategy's push order without the cutter and the gates);
+- *locked*: every other TSR of the face is pushed by a web with its neighbours
+  1, 2, 3, 5 or 8 TSRs away locked (or none), from a fresh world each time.
+
+Printed per face: the largest pan-joint angle over the articulation limit on any step,
+the push peaks against the closed form (``derived.conveyor_push_n``), stalls (and
+whether each stalled at the 200 kN cylinder limit) and the median wall time per push.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+from facesim.layout import FaceLayout
+from facesim.physics.face import (
+    AdvanceEndSupport,
+    AdvanceSupport,
+    FaceWorld,
+    MoveResult,
+    PushConveyor,
+)
+from facesim.scenario import derived
+from facesim.scenario.schema import FaceParams, Scenario
+
+DT_S = 0.05
+PASSES = 6
+LOCK_DISTANCES = (1, 2, 3, 5, 8, None)
+
+
+def _world(length_m: float) -> FaceWorld:
+    scenario = Scenario(face=FaceParams(length_m=length_m))
+    return FaceWorld(FaceLayout.from_scenario(scenario), scenario, DT_S)
+
+
+def _timed(world: FaceWorld, command: PushConveyor) -> tuple[MoveResult, float]:
+    t0 = time.perf_counter()
+    result = world.run(command)
+    return result, time.perf_counter() - t0
+
+
+def passes(length_m: float) -> tuple[list[MoveResult], list[float]]:
+    """Every section pushed in order for ``PASSES`` webs; results and wall times."""
+    world = _world(length_m)
+    lay = world.layout
+    web = lay.web_depth_m
+    results, walls = [], []
+    for k in range(PASSES):
+        for section in range(lay.n_sections):
+            command = PushConveyor(lay.tsrs_of_section(section), web, from_offset_m=k * web)
+            result, wall = _timed(world, command)
+            results.append(result)
+            walls.append(wall)
+        for j in range(lay.n_tsrs):
+            world.run(AdvanceSupport(j, 1, web))
+            world.run(AdvanceSupport(j, 2, min(web, world.rigs[j].extension_m)))
+        for index in range(lay.n_end_supports):
+            world.run(AdvanceEndSupport(index, web))
+    return results, walls
+
+
+def locked(length_m: float) -> tuple[list[MoveResult], list[float]]:
+    """Every other TSR pushed by a web against neighbours locked at each distance."""
+    results, walls = [], []
+    n = _world(length_m).layout.n_tsrs
+    for distance in LOCK_DISTANCES:
+        for j in range(0, n, 2):
+            world = _world(length_m)
+            window = world.push_window((j,))
+            pans = world.layout.tsr_pan
+            near = () if distance is None else (j - distance, j + distance)
+            holding = tuple(k for k in near if 0 <= k < n and pans[k] in window)
+            result, wall = _timed(world, PushConveyor((j,), world.layout.web_depth_m, holding))
+            results.append(result)
+            walls.append(wall)
+    return results, walls
+
+
+def _row(name: str, length_m: float, results: list[MoveResult], walls: list[float]) -> str:
+    world = _world(length_m)
+    limit = world.scenario.robots.conveyor.push_force_n
+    closed_form = derived.conveyor_push_n(world.scenario)
+    worst = max(r.peak_articulation_rad for r in results) / world.alpha_rad
+    stalls = [r for r in results if r.stalled]
+    at_limit = sum(r.peak_cylinder_force_n >= 0.999 * limit for r in stalls)
+    free = [r.peak_cylinder_force_n for r in results if not r.stalled]
+    peaks = f"{statistics.median(free) / 1e3:5.1f} / {max(free) / 1e3:5.1f}" if free else "  -"
+    return (
+        f"{name:7s} {length_m:5.0f} m {len(results):4d} pushes  joint/limit max {worst:.3f}  "
+        f"peak kN med/max {peaks} (closed form {closed_form / 1e3:.2f})  "
+        f"stalls {len(stalls):3d} (at 200 kN: {at_limit:3d})  "
+        f"median {statistics.median(walls) * 1e3:6.1f} ms/push"
+    )
+
+
+def main() -> None:
+    print("conveyor pushes (dt 0.05 s)")
+    for length_m in (15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 200.0):
+        if length_m < 200.0:
+            print(_row("passes", length_m, *passes(length_m)))
+        print(_row("locked", length_m, *locked(length_m)))
+
+
+if __name__ == "__main__":
+    main()
