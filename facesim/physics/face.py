@@ -98,7 +98,7 @@ _LIMIT_MAX_BIAS_RAD_S = 1e-3  # undo an overshoot gently, not by a force spike a
 _PUSH_ITERATIONS = 20
 # A push cylinder loaded past twice its pans' friction (derived.conveyor_push_n) drives
 # the chain against its articulation limits; the rest of that push is solved this finely.
-_ACCURATE_LOAD = 2.0
+_ACCURATE_LOAD = 3.0
 _ACCURATE_ITERATIONS = 200
 _ACCURATE_SUBSTEPS = 8
 _BEND_ARTICULATION = 0.8  # assumed: a planned S-bend keeps 20 % of each joint's articulation
@@ -671,21 +671,21 @@ class FaceWorld:
         )
         steps = n
         for k in range(n):
+            for part in held:  # a set part's speed changes only as it slips: once a step
+                part.update_pivot()
             for frac in fractions:
                 for i, (pin, targets) in enumerate(driven):
                     pin.distance = previous[i] + (targets[k] - previous[i]) * frac
                 for i, part in enumerate(moving_parts):
                     part.apply_friction(1.0, 0.0, along[i])
-                for part in held:
-                    part.update_pivot()
                 step(dt)
                 for i, part in enumerate(moving_parts):
                     along[i] = part.keep_on_drive(1.0, 0.0)
-                for i, part in enumerate(held):
-                    force = part.pivot.impulse * inv_dt
-                    if force > resisted[i]:
-                        resisted[i] = force
-                        saturated[i] |= force >= _STALL_FORCE_FRACTION * part.pivot.max_force
+            for i, part in enumerate(held):  # the step's last sub-step
+                force = part.pivot.impulse * inv_dt
+                if force > resisted[i]:
+                    resisted[i] = force
+                    saturated[i] |= force >= _STALL_FORCE_FRACTION * part.pivot.max_force
             total = 0.0
             for i, (pin, targets) in enumerate(driven):
                 previous[i] = targets[k]
