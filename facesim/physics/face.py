@@ -31,8 +31,8 @@ idle face costs nothing and a step costs the same on a 15 m and a 200 m face.
   its limits, towards a stall) the rest of that push is solved in
   ``_ACCURATE_SUBSTEPS`` sub-steps of ``_ACCURATE_ITERATIONS``. Measured over 402
   pushes against locked neighbours on 15–200 m faces, every one stalled at the
-  cylinder limit with no joint past 0.903 of the articulation limit; in 8 h shifts
-  the joints stay within 0.874 of it. Pans keep their real yaw inertia: scaled up,
+  cylinder limit with no joint past 0.971 of the articulation limit; in 8 h shifts
+  (every strategy) the joints stay within 0.88 of it. Pans keep their real yaw inertia: scaled up,
   the bend's cylinders fight each other through the stiffened pans. The constraints
   are added from the pushed pans outwards, so one Gauss-Seidel sweep carries the push
   along the chain.
@@ -96,7 +96,7 @@ _LIMIT_INSET = 0.85  # solver limit / articulation limit; see module doc
 _PUSH_SUBSTEPS = 2
 _LIMIT_MAX_BIAS_RAD_S = 1e-3  # undo an overshoot gently, not by a force spike at the next push
 _PUSH_ITERATIONS = 20
-# A push cylinder loaded past twice its pans' friction (derived.conveyor_push_n) drives
+# A push cylinder loaded past 3x its pans' friction (derived.conveyor_push_n) drives
 # the chain against its articulation limits; the rest of that push is solved this finely.
 _ACCURATE_LOAD = 3.0
 _ACCURATE_ITERATIONS = 200

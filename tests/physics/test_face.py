@@ -116,7 +116,7 @@ def test_push_whose_bend_does_not_fit_between_holding_neighbours_stalls() -> Non
     assert result.peak_cylinder_force_n == pytest.approx(200e3, rel=1e-3)
     assert world.sbend_offset_m()[int(world.layout.tsr_pan[8])] < 0.1
     ratio = _joint_ratio_per_step(world, result.trace.pan_angle_rad)
-    assert ratio.max() <= 1.0  # measured 0.857
+    assert ratio.max() <= 1.0  # measured 0.883
     assert result.peak_articulation_rad == pytest.approx(ratio.max() * world.alpha_rad)
 
 
