@@ -484,13 +484,12 @@ class FaceWorld:
 
         On each side of the pushed pans the bend is planned as the tent of
         :func:`sbend_joint_drops_m` from the new line down to the joint where the chain
-        leaves the window (at a locked TSR's pan, or the chain's end), leaning to meet the
-        pan beyond, at most ``_BEND_ARTICULATION`` of the
-        limit per joint. A cylinder whose pan lies on or ahead of that plan floats, and
-        none reaches past its stroke. A bend laid by
-        its own cylinders moves each pan against its own friction; dragged by the
-        pushed pans alone, its joints reach the limit next to them and the rest of it
-        turns as one lever.
+        leaves the window (at a locked TSR's pan, or the chain's end), leaning to meet
+        the pan beyond, at most ``_BEND_ARTICULATION`` of the limit per joint. A
+        cylinder whose pan lies on or ahead of that plan floats, and none reaches past
+        its stroke. A bend laid by its own cylinders moves each pan against its own
+        friction; dragged by the pushed pans alone, its joints reach the limit next to
+        them and the rest of it turns as one lever.
         """
         lay = self.layout
         length, half = lay.pan_length_m, lay.pan_length_m / 2

@@ -262,8 +262,8 @@ def _force_rows(scenario: Scenario) -> list[dict[str, Any]]:
             limit=push_limit,
             relation="<=",
             ok=conveyor_push <= push_limit,
-            note="floor friction of the section's pans and the S-bend behind them, shared by "
-            "the section's push cylinders; limit robots.conveyor.push_force_n",
+            note="floor friction of the pans the most loaded push cylinder moves (the S-bend "
+            "is laid by its own cylinders); limit robots.conveyor.push_force_n",
         ),
     ]
 
