@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from facesim.errors import UserInputError
 from facesim.layout import FaceLayout
 from facesim.physics.face import (
     AdvanceSupport,
@@ -118,6 +119,25 @@ def test_push_whose_bend_does_not_fit_between_holding_neighbours_stalls() -> Non
     ratio = _joint_ratio_per_step(world, result.trace.pan_angle_rad)
     assert ratio.max() <= 1.0  # measured 0.883
     assert result.peak_articulation_rad == pytest.approx(ratio.max() * world.alpha_rad)
+
+
+@pytest.mark.parametrize(
+    ("command", "field"),
+    [
+        (PushConveyor((), 0.8), "tsrs"),
+        (PushConveyor((99,), 0.8), "tsr"),
+        (PushConveyor((4,), 0.0), "stroke_m"),
+        (PushConveyor((4,), 1.0), "stroke_m"),  # past the 0.9 m push-cylinder stroke
+        (PushConveyor((4, 6), 0.8, locked_tsrs=(5,)), "locked_tsrs"),  # between pushed pans
+        (PushConveyor((0,), 0.8, locked_tsrs=(17,)), "locked_tsrs"),  # beyond the S-bend
+    ],
+)
+def test_bad_push_names_its_field(command: PushConveyor, field: str) -> None:
+    world = _world(40.0)
+    with pytest.raises(UserInputError) as err:
+        world.run(command)
+    assert err.value.field == field
+    assert len(world.space.bodies) == 0  # nothing was put into the space
 
 
 def test_group_holds_while_pulling_its_platform() -> None:
