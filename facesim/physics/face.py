@@ -29,9 +29,9 @@ idle face costs nothing and a step costs the same on a 15 m and a 200 m face.
   ``_LIMIT_INSET`` of the articulation limit, and once a push cylinder carries more
   than ``_ACCURATE_LOAD`` times its pans' friction (it is pushing the chain against
   its limits, towards a stall) the rest of that push is solved in
-  ``_ACCURATE_SUBSTEPS`` sub-steps of ``_ACCURATE_ITERATIONS``. Measured over 402
-  pushes against locked neighbours on 15–200 m faces, every one stalled at the
-  cylinder limit with no joint past 0.971 of the articulation limit; in 8 h shifts
+  ``_ACCURATE_SUBSTEPS`` sub-steps of ``_ACCURATE_ITERATIONS``. Measured over 504
+  pushes against neighbours locked 1–8 TSRs away (or none) on 15–200 m faces, every
+  stall came at the cylinder limit and no joint passed 0.971 of the articulation limit; in 8 h shifts
   (every strategy) the joints stay within 0.88 of it. Pans keep their real yaw inertia: scaled up,
   the bend's cylinders fight each other through the stiffened pans. The constraints
   are added from the pushed pans outwards, so one Gauss-Seidel sweep carries the push
