@@ -85,6 +85,7 @@ class RecordTotals:
     force_limit_n: float = math.inf
     force_ratio_max: float = 0.0
     friction_margin_min: float = math.inf
+    articulation_max_rad: float = 0.0
 
     def add(self, record: TaskRecord) -> None:
         """Fold one finished record in."""
@@ -98,5 +99,6 @@ class RecordTotals:
             self.force_ratio_max = o.force_peak_n / o.force_limit_n
             self.force_max_n, self.force_limit_n = o.force_peak_n, o.force_limit_n
         self.friction_margin_min = min(self.friction_margin_min, o.friction_margin)
+        self.articulation_max_rad = max(self.articulation_max_rad, o.articulation_rad)
         if not o.stalled:
             self.tasks_done[record.task.kind.value] += 1

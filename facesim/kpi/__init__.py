@@ -87,6 +87,10 @@ def compute_kpis(sim: Simulation, wall_s: float | None = None) -> dict[str, Any]
         "friction_margin_min": totals.friction_margin_min
         if math.isfinite(totals.friction_margin_min)
         else None,
+        "conveyor_articulation_max": totals.articulation_max_rad
+        / math.radians(sc.robots.conveyor.max_articulation_deg)
+        if sc.run.fidelity == "physics"
+        else None,
         "gate_refusals": {
             "total": sum(sim.refusals.values()),
             **dict(sorted(sim.refusals.items())),

@@ -13,6 +13,7 @@ def format_kpis(kpis: dict[str, Any]) -> str:
     refusals = {k: v for k, v in kpis["gate_refusals"].items() if k != "total"}
     limit = kpis["cylinder_force_limit_n"]
     margin = kpis["friction_margin_min"]
+    articulation = kpis["conveyor_articulation_max"]
     cycle_mean = kpis["cycle_time_s_mean"]
     rows = [
         (
@@ -55,6 +56,12 @@ def format_kpis(kpis: dict[str, Any]) -> str:
             + ("" if limit is None else f" of {limit / 1e3:.1f} kN limit"),
         ),
         ("friction margin", "-" if margin is None else f"min {margin:+.1%}"),
+        (
+            "conveyor joints",
+            "not stepped in fast fidelity"
+            if articulation is None
+            else f"max {articulation:.0%} of the articulation limit",
+        ),
         (
             "gate refusals",
             f"{kpis['gate_refusals']['total']}"

@@ -124,6 +124,7 @@ class PhysicsExecutor:
             result.friction_margin,
             result.stalled,
             result.slipped,
+            result.peak_articulation_rad,
         )
 
     def _advance(self, task: Task, state: FaceState) -> Outcome:

@@ -31,11 +31,11 @@ idle face costs nothing and a step costs the same on a 15 m and a 200 m face.
   its limits, towards a stall) the rest of that push is solved in
   ``_ACCURATE_SUBSTEPS`` sub-steps of ``_ACCURATE_ITERATIONS``. Measured over 504
   pushes against neighbours locked 1–8 TSRs away (or none) on 15–200 m faces, every
-  stall came at the cylinder limit and no joint passed 0.971 of the articulation limit; in 8 h shifts
-  (every strategy) the joints stay within 0.88 of it. Pans keep their real yaw inertia: scaled up,
-  the bend's cylinders fight each other through the stiffened pans. The constraints
-  are added from the pushed pans outwards, so one Gauss-Seidel sweep carries the push
-  along the chain.
+  stall came at the cylinder limit and no joint passed 0.971 of the articulation
+  limit; in 8 h shifts (every strategy) the joints stay within 0.88 of it. Pans keep
+  their real yaw inertia: scaled up, the bend's cylinders fight each other through the
+  stiffened pans. The constraints are added from the pushed pans outwards, so one
+  Gauss-Seidel sweep carries the push along the chain.
 - Pulling cylinders join each TSR's support 2 to its section's platform, a friction
   part on the floor that may yaw, so the two parallel cylinders share its pull equally
   (with the yaw locked the split is statically indeterminate and pymunk loads one

@@ -24,7 +24,8 @@ class Outcome:
 
     ``force_peak_n`` is the largest cylinder force of the task against ``force_limit_n``;
     ``friction_margin`` is the stationary parts' static friction over the force they
-    resist, minus one (< 0 means they slide). ``stalled``/``slipped`` come from physics.
+    resist, minus one (< 0 means they slide). ``stalled``/``slipped`` come from physics,
+    and so does ``articulation_rad``, a push's largest pan-joint angle (0 in ``fast``).
     """
 
     duration_s: float
@@ -33,6 +34,7 @@ class Outcome:
     friction_margin: float = math.inf
     stalled: bool = False
     slipped: bool = False
+    articulation_rad: float = 0.0
 
 
 class Executor(Protocol):
