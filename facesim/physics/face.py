@@ -89,6 +89,9 @@ __all__ = [
 ]
 
 _STALL_FORCE_FRACTION = 0.999
+# A set part loaded to this share of its friction may start to slide: its friction
+# limit follows its speed from the next step; below it, it sticks at static friction.
+_NEAR_SLIP_FRACTION = 0.9
 _STALL_LAG_M = 1e-3  # a cylinder at its limit force this far behind its stroke has stalled
 _SLIP_DISTANCE_M = 1e-3  # a set part that slides more than 1 mm has slipped
 _PUSH_RAMP_S = 1.0  # assumed: push cylinders reach their speed in 1 s
@@ -656,6 +659,7 @@ class FaceWorld:
         starts = [part.body.position for part in held]
         resisted = [0.0] * len(held)
         saturated = [False] * len(held)
+        loaded = [False] * len(held)  # held at rest (hold()), at static friction
         pressures = [self._setting_pressure_pa(part) for part in held]
         previous = [pin.distance for pin, _ in driven]
         fractions = [(s + 1) / substeps for s in range(substeps)]
@@ -670,8 +674,9 @@ class FaceWorld:
         )
         steps = n
         for k in range(n):
-            for part in held:  # a set part's speed changes only as it slips: once a step
-                part.update_pivot()
+            for i, part in enumerate(held):  # a part that sticks keeps its static friction
+                if loaded[i]:
+                    part.update_pivot()
             for frac in fractions:
                 for i, (pin, targets) in enumerate(driven):
                     pin.distance = previous[i] + (targets[k] - previous[i]) * frac
@@ -682,6 +687,7 @@ class FaceWorld:
                     along[i] = part.keep_on_drive(1.0, 0.0)
             for i, part in enumerate(held):  # the step's last sub-step
                 force = part.pivot.impulse * inv_dt
+                loaded[i] = force >= _NEAR_SLIP_FRACTION * part.pivot.max_force
                 if force > resisted[i]:
                     resisted[i] = force
                     saturated[i] |= force >= _STALL_FORCE_FRACTION * part.pivot.max_force
