@@ -687,10 +687,11 @@ class FaceWorld:
                     along[i] = part.keep_on_drive(1.0, 0.0)
             for i, part in enumerate(held):  # the step's last sub-step
                 force = part.pivot.impulse * inv_dt
-                loaded[i] = force >= _NEAR_SLIP_FRACTION * part.pivot.max_force
+                limit = part.pivot_force_n
+                loaded[i] = force >= _NEAR_SLIP_FRACTION * limit
                 if force > resisted[i]:
                     resisted[i] = force
-                    saturated[i] |= force >= _STALL_FORCE_FRACTION * part.pivot.max_force
+                    saturated[i] |= force >= _STALL_FORCE_FRACTION * limit
             total = 0.0
             for i, (pin, targets) in enumerate(driven):
                 previous[i] = targets[k]

@@ -87,6 +87,11 @@ class FrictionPart:
         vx, vy = self.body.velocity
         return math.hypot(vx, vy)
 
+    @property
+    def pivot_force_n(self) -> float:
+        """The friction pivot's max force in N as last set (read without a pymunk call)."""
+        return self._pivot_force
+
     def update_pivot(self, speed_m_s: float | None = None) -> float:
         """Set the friction pivot's max force to f(v)·N for the next step; return it in N.
 
