@@ -1,6 +1,10 @@
 """Conveyor push benchmark: articulation, push force and cost, per face length.
 
-Two sets, at full size (the tests run one 30 m pass and single locked pushes):
+Three sets, at full size (the tests run 1 h shifts, one 30 m pass and single locked
+pushes):
+
+- *shifts*: 8 h physics shifts of the shipped faces under each strategy, read from the
+  KPIs (``conveyor_articulation_max``) and the push records;
 
 - *passes*: the face is pushed section by section, left to right, for ``PASSES``
   webs, the supports and end supports advancing a web after each pass (the `paper`
@@ -18,6 +22,7 @@ from __future__ import annotations
 import statistics
 import time
 
+from facesim.api import simulate
 from facesim.layout import FaceLayout
 from facesim.physics.face import (
     AdvanceEndSupport,
@@ -26,12 +31,18 @@ from facesim.physics.face import (
     MoveResult,
     PushConveyor,
 )
-from facesim.scenario import derived
+from facesim.plan.tasks import TaskKind
+from facesim.scenario import derived, load_scenario
 from facesim.scenario.schema import FaceParams, Scenario
 
 DT_S = 0.05
 PASSES = 6
 LOCK_DISTANCES = (1, 2, 3, 5, 8, None)
+SHIFTS = {
+    "paper": ("face_15m", "face_20m", "face_25m", "face_30m", "face_35m", "face_40m"),
+    "pipelined": ("face_15m", "face_30m", "face_40m"),
+    "bidirectional": ("face_15m", "face_30m", "face_40m"),
+}
 
 
 def _world(length_m: float) -> FaceWorld:
@@ -99,8 +110,28 @@ def _row(name: str, length_m: float, results: list[MoveResult], walls: list[floa
     )
 
 
+def shift_row(name: str, strategy: str) -> str:
+    """One 8 h physics shift: the worst joint, push peaks, stalls, advance against fast."""
+    scenario = load_scenario(f"scenarios/{name}.toml").with_overrides({"strategy.name": strategy})
+    physics = simulate(scenario, hours=8, fidelity="physics")
+    fast = simulate(scenario, hours=8, fidelity="fast")
+    pushes = [r.outcome for r in physics.records if r.task.kind is TaskKind.PUSH]
+    peaks = [o.force_peak_n for o in pushes if not o.stalled]
+    advance, want = physics.kpis["advance_m_per_shift"], fast.kpis["advance_m_per_shift"]
+    return (
+        f"shift   {name:9s} {strategy:13s} {len(pushes):4d} pushes  "
+        f"joint/limit max {physics.kpis['conveyor_articulation_max']:.3f}  "
+        f"peak kN med/max {statistics.median(peaks) / 1e3:5.1f} / {max(peaks) / 1e3:5.1f}  "
+        f"stalls {sum(o.stalled for o in pushes):3d}  "
+        f"advance {advance:6.2f} m/shift ({(advance / want - 1) * 100:+.2f} % vs fast)"
+    )
+
+
 def main() -> None:
     print("conveyor pushes (dt 0.05 s)")
+    for strategy, names in SHIFTS.items():
+        for name in names:
+            print(shift_row(name, strategy))
     for length_m in (15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 200.0):
         if length_m < 200.0:
             print(_row("passes", length_m, *passes(length_m)))
