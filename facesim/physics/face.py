@@ -190,6 +190,10 @@ class FaceWorld:
             support = int(np.argmin(np.maximum(starts - y, y - ends)))  # covers, or nearest
             body = self.end_bodies[support]
             self.end_rams[make_cylinder(body, pan, (0, y - body.position.y), (0, 0))] = support
+        # The pan each push cylinder pushes; the TSR of each TSR's cylinder.
+        self._ram_tsr = {ram: j for j, ram in enumerate(self.push_rams)}
+        self._ram_pan = {ram: int(layout.tsr_pan[j]) for ram, j in self._ram_tsr.items()}
+        self._ram_pan |= {ram: self.pans.index(ram.b) for ram in self.end_rams}
         self.push_line_m = [0.0] * len(self.push_rams)  # conveyor line last pushed to, per TSR
         plat = robots.platform
         self.platforms = []
@@ -210,7 +214,6 @@ class FaceWorld:
             )
         self.cutter = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
         self.cutter.position = (layout.conveyor_x_m, layout.cutter_y_m)
-        self.end_support_x_m = np.full(layout.n_end_supports, layout.support_1_x_m)
         self._window = layout.sbend_min_pans + 2
         self._accurate_push_n = _ACCURATE_LOAD * derived.conveyor_push_n(scenario)
 
@@ -256,6 +259,11 @@ class FaceWorld:
             self.rigs[j].support_1.scale_friction(factor)
             self.rigs[j].support_2.scale_friction(factor)
         self.platforms[section].scale_friction(factor)
+
+    @property
+    def end_support_x_m(self) -> np.ndarray:
+        """x of every end support."""
+        return np.array([body.position.x for body in self.end_bodies])
 
     def platform_x_m(self) -> np.ndarray:
         """x of every platform's centre."""
@@ -375,15 +383,13 @@ class FaceWorld:
         duration = stroke / conv.push_speed_m_per_s
         # The end zones go with the face-end TSRs, pushed by their end supports.
         sides = {side for side, j in ((0, 0), (1, len(self.rigs) - 1)) if j in cmd.tsrs}
-        stroke_m = conv.push_stroke_m
         end_goals = {
-            ram: min(line, ram.a.position.x - s1_x0 + stroke_m)
+            ram: min(line, self._reach_m(ram))
             for ram, support in self.end_rams.items()
             if self.layout.end_support_side[support] in sides
         }
         pushed_pans = sorted(
-            {int(self.layout.tsr_pan[j]) for j in cmd.tsrs}
-            | {self.pans.index(ram.b) for ram in end_goals}
+            {int(self.layout.tsr_pan[j]) for j in cmd.tsrs} | {self._ram_pan[r] for r in end_goals}
         )
         window = self.push_window(cmd.tsrs)
         lo, hi = window.start, window.stop
@@ -422,7 +428,7 @@ class FaceWorld:
                 if ram.a not in ends:
                     ends.append(ram.a)
                 continue
-            part = self.rigs[self.push_rams.index(ram)].support_1
+            part = self.rigs[self._ram_tsr[ram]].support_1
             part.hold(space)
             held.append(part)
         space.add(*ends)
@@ -497,12 +503,6 @@ class FaceWorld:
         lay = self.layout
         length, half = lay.pan_length_m, lay.pan_length_m / 2
         cap = _BEND_ARTICULATION * self.alpha_rad
-        stroke = self.scenario.robots.conveyor.push_stroke_m
-        seats = [
-            (ram, int(lay.tsr_pan[j]), self.rigs[j].support_1.body.position.x)
-            for j, ram in enumerate(self.push_rams)
-        ]
-        seats += [(ram, self.pans.index(ram.b), ram.a.position.x) for ram in self.end_rams]
         goals: dict[pymunk.PinJoint, float] = {}
         for first, edge, sign in (
             (pushed_pans[0], window.start, -1.0),
@@ -517,17 +517,19 @@ class FaceWorld:
             plan = line_m - np.maximum(drops, 0.0)  # never ahead of the new line
             if sign < 0:
                 joint_y, plan = joint_y[::-1], plan[::-1]
-            for ram, pan, reaction_x in seats:
+            for ram, pan in self._ram_pan.items():
                 if ram in pushed or pan == first or not min(first, edge) <= pan <= max(first, edge):
                     continue
                 anchor = ram.b.local_to_world(ram.anchor_b)
-                goal = min(
-                    float(np.interp(anchor.y, joint_y, plan)),
-                    reaction_x - lay.support_1_x_m + stroke,
-                )
+                goal = min(float(np.interp(anchor.y, joint_y, plan)), self._reach_m(ram))
                 if goal > anchor.x - lay.conveyor_x_m + _BEND_MIN_PUSH_M:
                     goals[ram] = goal
         return goals
+
+    def _reach_m(self, ram: pymunk.PinJoint) -> float:
+        """Offset in m a push cylinder can bring its pan to: its base's advance plus stroke."""
+        advance = ram.a.position.x - self.layout.support_1_x_m  # support 1, or end support
+        return advance + self.scenario.robots.conveyor.push_stroke_m
 
     def _chain_edges(self, lo: int, hi: int) -> list[pymunk.Constraint]:
         """Hold the chain's ends within a push across the face, free along it, limited in yaw."""
@@ -621,11 +623,9 @@ class FaceWorld:
             raise UserInputError("index", f"an end support in [0, {n}), got {cmd.index!r}")
         if not (math.isfinite(cmd.stroke_m) and cmd.stroke_m > 0):
             raise UserInputError("stroke_m", f"a move > 0 m, got {cmd.stroke_m!r}")
-        self.end_support_x_m[cmd.index] += cmd.stroke_m
         body = self.end_bodies[cmd.index]
-        body.position = (float(self.end_support_x_m[cmd.index]), body.position.y)
-        y = float(self.layout.end_support_y_centre_m[cmd.index])
-        xy = np.array([[self.end_support_x_m[cmd.index], y]])
+        body.position = (body.position.x + cmd.stroke_m, body.position.y)
+        xy = np.array([tuple(body.position)])
         duration = self.scenario.robots.end_supports.move_time_s
         return still_result(duration, (f"end_support{cmd.index}",), xy)
 
