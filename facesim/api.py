@@ -9,6 +9,7 @@ from typing import Any
 
 from facesim.errors import UserInputError
 from facesim.kpi import compute_kpis
+from facesim.plan.executor import FastExecutor
 from facesim.records import Event, TaskRecord
 from facesim.scenario.schema import Scenario
 from facesim.sim import Policy, Simulation, run_simulation, scheduler_policy
@@ -29,9 +30,13 @@ class RunResult:
 
 
 def make_simulation(
-    scenario: Scenario, record_series: bool = False, keep_history: bool = True
+    scenario: Scenario,
+    record_series: bool = False,
+    keep_history: bool = True,
+    predictor: FastExecutor | None = None,
 ) -> Simulation:
-    """A Simulation with the executor of the scenario's fidelity."""
+    """A Simulation with the executor of the scenario's fidelity; ``predictor`` is an
+    earlier Simulation's gate model of the same scenario (run table aside), to share."""
     if scenario.run.fidelity == "physics":
         from facesim.physics.executor import PhysicsExecutor
         from facesim.scenario.layout import FaceLayout
@@ -39,8 +44,8 @@ def make_simulation(
         executor = PhysicsExecutor(
             scenario, FaceLayout.from_scenario(scenario), record_series=record_series
         )
-        return Simulation(scenario, executor, keep_history=keep_history)
-    return Simulation(scenario, keep_history=keep_history)
+        return Simulation(scenario, executor, keep_history=keep_history, predictor=predictor)
+    return Simulation(scenario, keep_history=keep_history, predictor=predictor)
 
 
 def configure(

@@ -54,6 +54,8 @@ class Simulation:
         debug: check the invariants after every event (default: ``FACESIM_DEBUG``).
         keep_history: keep every step record and event (Rerun, the env, tests need
             them); long runs and sweeps may keep only the last finished cycle's.
+        predictor: the gates' fast model of an earlier Simulation of this scenario (its
+            run table aside), whose layout and caches a new episode can share.
     """
 
     def __init__(
@@ -63,10 +65,12 @@ class Simulation:
         seed: int | None = None,
         debug: bool | None = None,
         keep_history: bool = True,
+        predictor: FastExecutor | None = None,
     ) -> None:
         self.scenario = scenario
-        self.layout = FaceLayout.from_scenario(scenario)
-        self.predictor = FastExecutor(scenario, self.layout)  # the model, for the gates
+        # The model, for the gates.
+        self.predictor = predictor or FastExecutor(scenario, FaceLayout.from_scenario(scenario))
+        self.layout = self.predictor.layout
         self.executor = executor or self.predictor
         self.rng = np.random.default_rng(scenario.run.seed if seed is None else seed)
         self.t = 0.0
@@ -266,35 +270,13 @@ class Simulation:
         the cylinder's limit or the stationary part's whole static friction."""
         tsr = self.layout.tsrs_of_section(task.section)[task.tsr]
         stationary_pa = self.state.setting_pressure_pa[tsr][2 - task.support]
-        return self._window_pa(
+        return drive_window_pa(
+            self.predictor,
             task.support,
             stationary_pa,
             self.p_max_by_section[task.section],
             self.believed_friction[task.section],
         )
-
-    @functools.lru_cache(maxsize=256)  # noqa: B019 - one simulation per run
-    def _window_pa(
-        self, moving: int, stationary_pa: float, p_max_pa: float, friction_factor: float
-    ) -> tuple[float, float]:
-        tsr = self.scenario.robots.tsr
-        window = pressure_window(
-            tsr.model, moving, stationary_pa, self.p_min_pa, p_max_pa, tsr.drive.a_max
-        )
-        low, upper = float(window.low), float(window.upper)
-        if not low < upper:
-            return low, upper
-        # The drive's peak force is affine in the moving pressure (Eq. 8-11): solve for
-        # the pressure at which it reaches the least force the move may take.
-        peak_low = self.predictor.advance_at(moving, low, stationary_pa, friction_factor)
-        peak_up = self.predictor.advance_at(moving, upper, stationary_pa, friction_factor)
-        if not peak_up.stalled and peak_up.friction_margin >= MIN_FRICTION_MARGIN:
-            return low, upper
-        force_low = drive_peak_n(self.predictor, moving, low, friction_factor)
-        force_up = drive_peak_n(self.predictor, moving, upper, friction_factor)
-        holding = (peak_low.friction_margin + 1.0) * force_low
-        most = min(peak_low.force_limit_n, holding)
-        return low, low + (most - force_low) * (upper - low) / (force_up - force_low)
 
     def _gate_advance(self, task: Task, setpoint_pa: float | None = None) -> str | None:
         if self.state.cutter_section == task.section:
@@ -306,8 +288,8 @@ class Simulation:
         moving = task.support
         pressures = self.state.setting_pressure_pa[tsr]
         setpoint = self.setpoints_by_section[s][moving - 1] if setpoint_pa is None else setpoint_pa
-        if not self._setpoint_in_window(
-            moving, pressures[2 - moving], setpoint, self.p_max_by_section[s]
+        if not setpoint_in_window(
+            self.predictor, moving, pressures[2 - moving], setpoint, self.p_max_by_section[s]
         ):
             return "pressure_window"
         predicted = self.predictor.advance_at(
@@ -643,16 +625,51 @@ class Simulation:
         if not reason.startswith("busy:"):
             self._log_refusal(task, reason)
 
-    @functools.lru_cache(maxsize=256)  # noqa: B019 - one simulation per run
-    def _setpoint_in_window(
-        self, moving: int, stationary_pa: float, setpoint_pa: float, p_max_pa: float
-    ) -> bool:
-        """A moving part's setpoint lies in its window, given the stationary pressure."""
-        tsr = self.scenario.robots.tsr
-        window = pressure_window(
-            tsr.model, moving, stationary_pa, self.p_min_pa, p_max_pa, tsr.drive.a_max
-        )
-        return bool(window.contains(setpoint_pa))
+
+# The gates' pressure windows, cached per predictor (one per scenario, shared by the
+# episodes of an env): the gates ask for the same few pressures at every event.
+@functools.lru_cache(maxsize=1024)
+def setpoint_in_window(
+    predictor: FastExecutor,
+    moving: int,
+    stationary_pa: float,
+    setpoint_pa: float,
+    p_max_pa: float,
+) -> bool:
+    """A moving part's setpoint lies in its window, given the stationary pressure."""
+    tsr = predictor.tsr
+    p_min_pa = derived.p_min_pa(predictor.scenario)
+    window = pressure_window(tsr.model, moving, stationary_pa, p_min_pa, p_max_pa, tsr.drive.a_max)
+    return bool(window.contains(setpoint_pa))
+
+
+@functools.lru_cache(maxsize=1024)
+def drive_window_pa(
+    predictor: FastExecutor,
+    moving: int,
+    stationary_pa: float,
+    p_max_pa: float,
+    friction_factor: float,
+) -> tuple[float, float]:
+    """The feasible setting-pressure window (low, upper) in Pa of moving part ``moving``
+    (see Simulation.drive_window_pa)."""
+    tsr = predictor.tsr
+    p_min_pa = derived.p_min_pa(predictor.scenario)
+    window = pressure_window(tsr.model, moving, stationary_pa, p_min_pa, p_max_pa, tsr.drive.a_max)
+    low, upper = float(window.low), float(window.upper)
+    if not low < upper:
+        return low, upper
+    # The drive's peak force is affine in the moving pressure (Eq. 8-11): solve for
+    # the pressure at which it reaches the least force the move may take.
+    peak_low = predictor.advance_at(moving, low, stationary_pa, friction_factor)
+    peak_up = predictor.advance_at(moving, upper, stationary_pa, friction_factor)
+    if not peak_up.stalled and peak_up.friction_margin >= MIN_FRICTION_MARGIN:
+        return low, upper
+    force_low = drive_peak_n(predictor, moving, low, friction_factor)
+    force_up = drive_peak_n(predictor, moving, upper, friction_factor)
+    holding = (peak_low.friction_margin + 1.0) * force_low
+    most = min(peak_low.force_limit_n, holding)
+    return low, low + (most - force_low) * (upper - low) / (force_up - force_low)
 
 
 def drive_peak_n(

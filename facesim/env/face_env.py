@@ -198,7 +198,10 @@ class FaceParallelEnv(ParallelEnv):
         else:
             run_seed = int(self.np_random.integers(2**31))
         self._next_seed = None
-        self.sim = make_simulation(configure(self.scenario, seed=run_seed))
+        # The same scenario (seed aside): the new episode shares the gates' model.
+        self.sim = make_simulation(
+            configure(self.scenario, seed=run_seed), predictor=self.sim.predictor
+        )
         self._observer = Observer(self.sim, self.robots, self.horizon_s)
         self._plan_view = PlanView(self.sim) if self.render_mode is not None else None
         if self.render_mode == "human":

@@ -8,6 +8,7 @@ section of an end support.
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -106,7 +107,13 @@ def obs_bounds(scenario: Scenario, layout: FaceLayout) -> tuple[np.ndarray, np.n
 
 
 class Observer:
-    """Builds every agent's observation and the global state from a Simulation."""
+    """Builds every agent's observation and the global state from a Simulation.
+
+    The observation matrix is one gather from a flat vector of the face's quantities
+    (``_quantities``, laid out by ``_Slots``): entry (i, f) is ``x[plus] - x[minus]``,
+    with the index pairs of each agent and field fixed at construction (the cutter's,
+    which follow its section, once per section).
+    """
 
     def __init__(self, sim: Simulation, agents: list[str], horizon_s: float) -> None:
         if list(sim.busy_until) != agents:  # busy times are read in the robots' order
@@ -120,25 +127,58 @@ class Observer:
         self.face_m = lay.face_length_m
         self.limit_m2 = sim.scenario.strategy.max_unsupported_length_m * self.web_m
         self.kinds = [agent_kind(a) for a in agents]
-        self.fixed = np.zeros((len(agents), OBS_SIZE), np.float32)
         self.sections = np.zeros(len(agents), np.intp)
-        kind_col = {"cutter": 0, "group": 1, "platform": 2, "end_support": 3}
         for i, (agent, kind) in enumerate(zip(agents, self.kinds, strict=True)):
-            self.fixed[i, kind_col[kind]] = 1.0
             if kind in ("group", "platform"):
                 self.sections[i] = int(agent.rsplit("_", 1)[1])
             elif agent == "end_support_right":
                 self.sections[i] = self.n - 1
-        centre = lay.section_y_centre_m / self.face_m
-        self.fixed[:, 4] = centre[self.sections]
-        self.fixed[agents.index("end_support_left"), 4] = 0.0
-        self.fixed[agents.index("end_support_right"), 4] = 1.0
+        positions = (lay.section_y_centre_m / self.face_m)[self.sections]
+        positions[agents.index("end_support_left")] = 0.0
+        positions[agents.index("end_support_right")] = 1.0
         self.cutter_row = agents.index("cutter")
+        self.group_rows = [agents.index(group_id(s)) for s in range(self.n)]
+        self.slots = _Slots(self.n, len(agents))
+        #: The quantities that never change: zero, one and each agent's position.
+        self.constants = [0.0, 1.0, *positions.tolist()]
+        self.constants[self.slots.position + self.cutter_row] = 0.0  # read as cutter_y
+        self.gather = [self._gather(s) for s in range(self.n)]  # by the cutter's section
         self.pull = sim.predictor.pull_outcome()
         self.push: Outcome | None = None
-        self.group_rows = [agents.index(group_id(s)) for s in range(self.n)]
         self.low, self.high = obs_bounds(sim.scenario, lay)
         self.state_low, self.state_high = self._state_bounds()
+        self._obs = np.empty((len(agents), OBS_SIZE), np.float32)
+
+    def _gather(self, cutter_section: int) -> np.ndarray:
+        """The (2, n_agents, OBS_SIZE) indices into the quantity vector: plus, minus."""
+        x = self.slots
+        kind_col = {"cutter": 0, "group": 1, "platform": 2, "end_support": 3}
+        plus = np.zeros((len(self.agents), OBS_SIZE), np.intp)  # slot 0 holds 0.0
+        minus = np.zeros_like(plus)
+        for i, kind in enumerate(self.kinds):
+            s = cutter_section if i == self.cutter_row else int(self.sections[i])
+            left, right = max(s - 1, 0), min(s + 1, self.n - 1)
+            row = plus[i]
+            row[kind_col[kind]] = x.one
+            row[4] = x.position + i if i != self.cutter_row else x.cutter_y
+            row[5], row[6] = x.busy + i, x.busy_h + i
+            row[7], row[8], row[9] = x.has + i, x.legal + i, x.gated + i
+            row[10], minus[i, 10] = x.cut + s, x.conveyor + s
+            row[11], minus[i, 11] = x.conveyor + s, x.support_1_mean + s
+            for k in range(4):
+                row[12 + k], minus[i, 12 + k] = x.cut + s, x.supports + 4 * s + k
+                row[16 + k] = x.pressures + 4 * s + k
+            row[20], minus[i, 20] = x.cut + left, x.cut + s
+            row[21], minus[i, 21] = x.cut + right, x.cut + s
+            row[22], minus[i, 22] = x.conveyor + left, x.conveyor + s
+            row[23], minus[i, 23] = x.conveyor + right, x.conveyor + s
+            if s > 0:
+                row[24] = x.busy + self.group_rows[left]
+            if s < self.n - 1:
+                row[25] = x.busy + self.group_rows[right]
+            row[26], row[27] = x.margin + i, x.force + i
+            row[28:32] = range(x.progress, x.progress + 4)
+        return np.stack([plus, minus])
 
     def _outcome(self, task: Task) -> Outcome | None:
         sim = self.sim
@@ -155,31 +195,12 @@ class Observer:
             return self.pull
         return None
 
-    def observations(self, ready: list[tuple[Task, str | None] | None]) -> np.ndarray:
-        """The (n_agents, OBS_SIZE) observation matrix; ``ready[i]`` is agent i's first
-        ready task and its gate reason (None when met), or None."""
-        sim = self.sim
-        st = sim.state
-        t = sim.t
-        obs = self.fixed.copy()
-        cut = np.asarray(st.cut_depth_m)
-        conv = np.asarray(st.conveyor_offset_m)
-        sup = np.asarray(st.support_x_m).reshape(self.n, 4)
-        press = np.asarray(st.setting_pressure_pa).reshape(self.n, 4) / 1e6
-        busy_left = np.fromiter(sim.busy_until.values(), float, len(self.agents)) - t
-        group_busy = (busy_left[self.group_rows] > 1e-9).astype(np.float32)
-        cutter_section = (
-            st.cutter_section
-            if st.cutter_section >= 0
-            else min(int(st.cutter_y_m // sim.layout.section_width_m), self.n - 1)
-        )
-        sections = self.sections.copy()
-        sections[self.cutter_row] = cutter_section
-        obs[self.cutter_row, 4] = st.cutter_y_m / self.face_m
-        obs[:, 5] = busy_left > 1e-9
-        obs[:, 6] = busy_left / 3600.0
-        has, legal, gated = np.zeros(len(ready)), np.zeros(len(ready)), np.zeros(len(ready))
-        margin, force = np.full(len(ready), MARGIN_CAP), np.zeros(len(ready))
+    def _ready_fields(self, ready: list[tuple[Task, str | None] | None]) -> list[float]:
+        """has, legal, gated, margin and force of every agent's first ready task, in
+        the quantity vector's order."""
+        m = len(ready)
+        has, legal, gated = [0.0] * m, [0.0] * m, [0.0] * m
+        margin, force = [MARGIN_CAP] * m, [0.0] * m
         for i, entry in enumerate(ready):
             if entry is None:
                 continue
@@ -194,40 +215,56 @@ class Observer:
                 margin[i] = min(outcome.friction_margin, MARGIN_CAP)
                 if math.isfinite(outcome.force_limit_n):
                     force[i] = outcome.force_peak_n / outcome.force_limit_n
-        obs[:, 7] = has
-        obs[:, 8] = legal
-        obs[:, 9] = gated
-        obs[:, 26] = margin
-        obs[:, 27] = force
-        c = cut[sections]
-        own_conv = conv[sections]
-        own_sup = sup[sections]
-        obs[:, 10] = c - own_conv
-        obs[:, 11] = own_conv - 0.5 * (own_sup[:, 0] + own_sup[:, 2])
-        obs[:, 12:16] = c[:, None] - own_sup
-        obs[:, 16:20] = press[sections]
-        left = np.maximum(sections - 1, 0)
-        right = np.minimum(sections + 1, self.n - 1)
-        obs[:, 20] = cut[left] - c
-        obs[:, 21] = cut[right] - c
-        obs[:, 22] = conv[left] - own_conv
-        obs[:, 23] = conv[right] - own_conv
-        obs[:, 24] = np.where(sections > 0, group_busy[left], 0.0)
-        obs[:, 25] = np.where(sections < self.n - 1, group_busy[right], 0.0)
-        obs[:, 28:32] = self._progress()
-        return np.clip(obs, self.low, self.high, out=obs)
+        return [*has, *legal, *gated, *margin, *force]
+
+    def _quantities(self, ready: list[tuple[Task, str | None] | None]) -> np.ndarray:
+        """The flat vector the observations are gathered from (layout in _Slots)."""
+        sim = self.sim
+        st = sim.state
+        t = sim.t
+        supports = st.support_x_m
+        busy_left = [until - t for until in sim.busy_until.values()]
+        values = itertools.chain(
+            self.constants,
+            st.cut_depth_m,
+            st.conveyor_offset_m,
+            itertools.chain.from_iterable(supports),
+            [0.5 * (a[0] + b[0]) for a, b in zip(supports[::2], supports[1::2], strict=True)],
+            [p / 1e6 for pair in st.setting_pressure_pa for p in pair],
+            [1.0 if b > 1e-9 else 0.0 for b in busy_left],
+            [b / 3600.0 for b in busy_left],
+            self._ready_fields(ready),
+            (st.cutter_y_m / self.face_m,),
+            self._progress_values(),
+        )
+        return np.fromiter(values, float, self.slots.size)
+
+    def observations(self, ready: list[tuple[Task, str | None] | None]) -> np.ndarray:
+        """The (n_agents, OBS_SIZE) observation matrix; ``ready[i]`` is agent i's first
+        ready task and its gate reason (None when met), or None."""
+        st = self.sim.state
+        section = (
+            st.cutter_section
+            if st.cutter_section >= 0
+            else min(int(st.cutter_y_m // self.sim.layout.section_width_m), self.n - 1)
+        )
+        plus, minus = self.gather[section]
+        x = self._quantities(ready)
+        obs = np.subtract(x.take(plus), x.take(minus), out=self._obs, casting="same_kind")
+        np.maximum(obs, self.low, out=obs)
+        return np.minimum(obs, self.high, out=np.empty_like(obs))
+
+    def _progress_values(self) -> tuple[float, float, float, int]:
+        sim = self.sim
+        return (
+            sim.t / self.horizon_s,
+            face_advance_fast_m(sim) / self.web_m,
+            sim.exposure.area_m2 / self.limit_m2,
+            len(sim.cycle_end_s),
+        )
 
     def _progress(self) -> np.ndarray:
-        sim = self.sim
-        return np.array(
-            [
-                sim.t / self.horizon_s,
-                face_advance_fast_m(sim) / self.web_m,
-                sim.exposure.area_m2 / self.limit_m2,
-                len(sim.cycle_end_s),
-            ],
-            np.float32,
-        )
+        return np.array(self._progress_values(), np.float32)
 
     def state_size(self) -> int:
         """Length of the global state vector."""
@@ -270,3 +307,29 @@ class Observer:
         ]
         state = np.concatenate(parts).astype(np.float32)
         return np.clip(state, self.state_low, self.state_high)
+
+
+class _Slots:
+    """Where each quantity of Observer._quantities starts in its flat vector: the
+    constants (0.0, 1.0, the agents' positions), then per section cut depth, conveyor
+    offset, the four supports' advance, support 1's mean advance and the four pressures
+    (MPa), per agent busy, busy hours and its first ready task's has, legal, gated,
+    margin and force, then the cutter's y and the four progress fields."""
+
+    def __init__(self, n_sections: int, n_agents: int) -> None:
+        n, m = n_sections, n_agents
+        self.one = 1
+        self.position = 2
+        self.cut = self.position + m
+        self.conveyor = self.cut + n
+        self.supports = self.conveyor + n
+        self.support_1_mean = self.supports + 4 * n
+        self.pressures = self.support_1_mean + n
+        self.busy = self.pressures + 4 * n
+        self.busy_h = self.busy + m
+        self.has = self.busy_h + m
+        self.legal, self.gated = self.has + m, self.has + 2 * m
+        self.margin, self.force = self.has + 3 * m, self.has + 4 * m
+        self.cutter_y = self.has + 5 * m
+        self.progress = self.cutter_y + 1
+        self.size = self.progress + 4

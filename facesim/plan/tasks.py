@@ -8,6 +8,7 @@ of the graph too, but the simulation dispatches it (a scheduled actor, not a pol
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from enum import StrEnum
 
@@ -117,10 +118,12 @@ def cut_order(layout: FaceLayout, scenario: Scenario, cycle: int) -> list[int]:
     Left to right, except that the bidirectional strategy cuts right to left on odd
     cycles (it has no flit).
     """
-    order = list(range(layout.n_sections))
-    if scenario.strategy.name == "bidirectional" and cycle % 2 == 1:
-        order.reverse()
-    return order
+    return list(_cut_order(layout.n_sections, scenario.strategy.name, cycle))
+
+
+def _cut_order(n_sections: int, strategy: str, cycle: int) -> tuple[int, ...]:
+    order = range(n_sections)
+    return tuple(reversed(order) if strategy == "bidirectional" and cycle % 2 == 1 else order)
 
 
 def group_limit(scenario: Scenario) -> int:
@@ -152,14 +155,26 @@ def cycle_graph(layout: FaceLayout, scenario: Scenario, cycle: int) -> nx.DiGrap
     once (:func:`cross_cycle_edges` carries the chain over into the next cycle).
     An end support moves once the cut of its end zone (with the neighbouring section)
     is done; ``paper`` and ``pipelined`` flit the cutter back to the left end after the
-    pass The filler fills
-    the web behind the face once every platform has been pulled off it.
+    pass. The filler fills the web behind the face once every platform has been pulled
+    off it.
+
+    The graph is shared by every call for the same face, strategy and cycle (an env's
+    episodes release the same cycles again): read it, do not change it.
     """
     strategy = scenario.strategy
-    passes = max(1, strategy.partial_pushes)
-    depth = group_limit(scenario)
+    return _cycle_graph(
+        layout.n_sections,
+        strategy.name,
+        max(1, strategy.partial_pushes),
+        group_limit(scenario),
+        cycle,
+    )
+
+
+@functools.lru_cache(maxsize=64)
+def _cycle_graph(n_sections: int, strategy: str, passes: int, depth: int, cycle: int) -> nx.DiGraph:
     g = nx.DiGraph()
-    order = cut_order(layout, scenario, cycle)
+    order = _cut_order(n_sections, strategy, cycle)
     pulls: list[Task] = []
     previous_cut: Task | None = None
     for rank, s in enumerate(order):
@@ -182,13 +197,13 @@ def cycle_graph(layout: FaceLayout, scenario: Scenario, cycle: int) -> nx.DiGrap
         pulls.append(pull)
     for side in ("left", "right"):
         end = Task(cycle, TaskKind.END_SUPPORT, side=side)
-        zone = end_zone_section(layout.n_sections, side)
+        zone = end_zone_section(n_sections, side)
         g.add_node(end, rank=order.index(zone))
         g.add_edge(Task(cycle, TaskKind.CUT, zone), end)
     fill = Task(cycle, TaskKind.FILL)
     g.add_node(fill, rank=len(order) + 1)
     g.add_edges_from((pull, fill) for pull in pulls)
-    if strategy.name != "bidirectional":
+    if strategy != "bidirectional":
         flit = Task(cycle, TaskKind.FLIT)
         g.add_node(flit, rank=len(order))
         g.add_edge(Task(cycle, TaskKind.CUT, order[-1]), flit)
@@ -207,7 +222,7 @@ def _section_tasks(cycle: int, section: int, passes: int) -> list[Task]:
 
 def cross_cycle_edges(
     layout: FaceLayout, scenario: Scenario, cycle: int
-) -> list[tuple[Task, Task]]:
+) -> tuple[tuple[Task, Task], ...]:
     """Edges from earlier cycles' tasks into ``cycle``'s (none for cycle 0).
 
     - The cutter starts the pass after the last one's flit (or, bidirectional, its
@@ -220,15 +235,27 @@ def cross_cycle_edges(
       every cycle's groups in cut order.
     - The filler fills the webs in turn.
     """
+    strategy = scenario.strategy
+    return _cross_cycle_edges(
+        layout.n_sections,
+        strategy.name,
+        max(1, strategy.partial_pushes),
+        group_limit(scenario),
+        cycle,
+    )
+
+
+@functools.lru_cache(maxsize=64)
+def _cross_cycle_edges(
+    n: int, strategy: str, passes: int, depth: int, cycle: int
+) -> tuple[tuple[Task, Task], ...]:
     if cycle == 0:
-        return []
-    n = layout.n_sections
-    passes = max(1, scenario.strategy.partial_pushes)
-    prev_order = cut_order(layout, scenario, cycle - 1)
-    order = cut_order(layout, scenario, cycle)
+        return ()
+    prev_order = _cut_order(n, strategy, cycle - 1)
+    order = _cut_order(n, strategy, cycle)
     last_prev = (
         Task(cycle - 1, TaskKind.CUT, prev_order[-1])
-        if scenario.strategy.name == "bidirectional"
+        if strategy == "bidirectional"
         else Task(cycle - 1, TaskKind.FLIT)
     )
     edges = [(last_prev, Task(cycle, TaskKind.CUT, order[0]))]
@@ -242,11 +269,10 @@ def cross_cycle_edges(
         edges.append(
             (
                 Task(cycle - 1, TaskKind.END_SUPPORT, side=side),
-                Task(cycle, TaskKind.CUT, end_zone_section(layout.n_sections, side)),
+                Task(cycle, TaskKind.CUT, end_zone_section(n, side)),
             )
         )
     edges.append((Task(cycle - 1, TaskKind.FILL), Task(cycle, TaskKind.FILL)))
-    depth = group_limit(scenario)
     for rank in range(min(depth, n)):
         before = cycle * n + rank - depth  # the group's place in the sequence of all cycles
         if before < 0:
@@ -254,8 +280,8 @@ def cross_cycle_edges(
         k, r = divmod(before, n)
         edges.append(
             (
-                Task(k, TaskKind.PULL, cut_order(layout, scenario, k)[r]),
+                Task(k, TaskKind.PULL, _cut_order(n, strategy, k)[r]),
                 Task(cycle, TaskKind.PUSH, order[rank], passno=0),
             )
         )
-    return edges
+    return tuple(edges)
