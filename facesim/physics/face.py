@@ -23,7 +23,11 @@ idle face costs nothing and a step costs the same on a 15 m and a 200 m face.
   one lever: that gave 200 kN pushes against 40 kN of friction. The end zones go with
   the face-end TSRs. The pushed TSRs' relay bars run in a guide along x on support 1,
   so the pushed pans keep their place along the face; without it the chain crept
-  1.4 m along the face in an 8 h shift.
+  1.4 m along the face in an 8 h shift. A guide holds its pan along the face with at
+  most the pans' friction (``derived.conveyor_push_n``), as a guide's clearance would:
+  rigid guides on two TSRs fix two points of the pans 2 m apart along the face, which
+  pans that a neighbour's bend has turned cannot span, so they pulled both supports
+  aside until they slipped (78 kN pushes, 8.8x the closed form, in 3 of 36 shifts).
 - pymunk's RotaryLimitJoint acts only once a joint is past its limit, and an
   iterative solver lets it yield under load, so the solver limit sits at
   ``_LIMIT_INSET`` of the articulation limit, and once a push cylinder carries more
@@ -174,6 +178,8 @@ class FaceWorld:
             pymunk.GrooveJoint(ram.a, ram.b, (0, 0), (guide_m, 0), ram.anchor_b)
             for ram in self.push_rams
         ]
+        for guide in self.push_guides:
+            guide.max_force = derived.conveyor_push_n(scenario)
         self.end_bodies = []
         for y in layout.end_support_y_centre_m.tolist():
             body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)

@@ -88,6 +88,26 @@ def test_pushes_across_the_face_keep_the_chain_within_the_limit_and_in_place() -
     assert world.pan_xy_m()[:, 1] == pytest.approx(lay.pan_y_centre_m, abs=0.01)
 
 
+def test_push_of_pans_a_neighbours_bend_has_turned_holds_its_supports() -> None:
+    # Sections 0 and 1 pushed first lay their bend over sections 2 and 3, so section 3's
+    # pans are turned when it is pushed past section 2, still on the old line. Relay-bar
+    # guides on both of its TSRs would fix two points of the turned pans along the face
+    # 2 m apart, which they cannot span: the guides then pulled both supports 1 aside
+    # until they slipped (measured 78.1 kN, 8.8x the closed form, margin 0).
+    world = _world(25.0)
+    lay = world.layout
+    for section in (0, 1):
+        world.run(PushConveyor(lay.tsrs_of_section(section), 0.8))
+    pan = int(lay.tsr_pan[lay.tsrs_of_section(3)[0]])
+    assert abs(world.pan_angles_rad()[pan]) > 0.2 * world.alpha_rad  # the pans are turned
+    result = world.run(PushConveyor(lay.tsrs_of_section(3), 0.8), record=True)
+    assert not result.slipped
+    closed_form = derived.conveyor_push_n(world.scenario)
+    assert closed_form < result.peak_cylinder_force_n < 2 * closed_form  # measured 1.14x
+    assert result.friction_margin > 5.0  # measured +6975 %: the supports hold far inside fs·N
+    assert world.pan_xy_m()[:, 1] == pytest.approx(lay.pan_y_centre_m, abs=0.01)
+
+
 def test_bend_cylinders_carry_their_own_pans_friction() -> None:
     world = _world(30.0)
     result = world.run(PushConveyor((4, 5), 0.8), record=True)

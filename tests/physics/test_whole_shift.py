@@ -19,6 +19,8 @@ PUSH_PEAK_RATIO_MAX = 3.0
         ("face_15m", "paper", False),
         ("face_25m", "bidirectional", False),
         ("face_40m", "pipelined", True),
+        # Pushes of pans a neighbour's bend had turned once slipped their supports here.
+        ("face_25m", "pipelined", True),
     ],
 )
 def test_an_8_h_shift_agrees_task_by_task(face: str, strategy: str, delays: bool) -> None:
