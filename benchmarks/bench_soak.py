@@ -43,9 +43,7 @@ def soak(keep_history: bool) -> None:
             break
         done = len(sim.cycle_end_s)
         if done and done % 25 == 0 and marks[-1][0] != done:
-            marks.append(
-                (done, sim.t / 3600, rss_mb(), sim.graph.number_of_nodes(), len(sim.records))
-            )
+            marks.append((done, sim.t / 3600, rss_mb(), len(sim.graph), len(sim.records)))
     wall = time.perf_counter() - wall0
     kpis = compute_kpis(sim)
     print(

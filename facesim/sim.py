@@ -16,7 +16,6 @@ from collections import Counter
 from collections.abc import Callable
 from dataclasses import replace
 
-import networkx as nx
 import numpy as np
 
 from facesim.faults import FaultManager
@@ -26,6 +25,7 @@ from facesim.plan.executor import Executor, FaceState, FastExecutor, Outcome
 from facesim.plan.subsystems import SCHEDULED_KINDS, Subsystems
 from facesim.plan.tasks import (
     Task,
+    TaskGraph,
     TaskKind,
     cross_cycle_edges,
     cut_order,
@@ -33,7 +33,6 @@ from facesim.plan.tasks import (
 )
 from facesim.records import ChainTrack, Event, ExposureTrack, RecordTotals, TaskRecord
 from facesim.roster import Roster
-from facesim.scenario import derived
 from facesim.scenario.layout import FaceLayout, robot_ids, sbend_min_length_m
 from facesim.scenario.schema import RobotDelay, Scenario
 from facesim.usage import DelayWindow, TimeUsage
@@ -76,11 +75,11 @@ class Simulation:
         self.t = 0.0
         lay = self.layout
         n_tsr = lay.n_tsrs
-        p12, p22 = derived.setpoints_pa(scenario)
+        p12, p22 = self.predictor.setpoints_pa
         self.setpoints_pa = (p12, p22)
         self.stable_pa = scenario.robots.tsr.drive.stable_pressure_pa
-        self.p_min_pa = derived.p_min_pa(scenario)
-        self.p_max_pa = derived.p_max_pa(scenario)
+        self.p_min_pa = self.predictor.p_min_pa
+        self.p_max_pa = self.predictor.p_max_pa
         self.state = FaceState(
             cut_depth_m=[0.0] * lay.n_sections,
             conveyor_offset_m=[0.0] * lay.n_sections,
@@ -112,7 +111,7 @@ class Simulation:
         self.actor_busy_s = dict.fromkeys(self.subsystems.actor_ids, 0.0)
         self.running: dict[Task, tuple[float, float, Outcome, float]] = {}
         self._robots_of: dict[Task, tuple[str, ...]] = {}  # with a bolt's crew
-        self.graph = nx.DiGraph()
+        self.graph = TaskGraph()
         self.done: set[Task] = set()
         self.ready_since: dict[Task, float] = {}
         self.blocked: dict[Task, str] = {}
@@ -158,7 +157,7 @@ class Simulation:
         """Add the next cycle's tasks, linked to the earlier cycles' (``cross_cycle_edges``)."""
         k = self.released_cycles
         g = cycle_graph(self.layout, self.scenario, k)
-        self.graph.update(g)
+        self.graph.add_cycle(g)
         # A cycle is done when its web is cut, supported and bolted; the filler trails it.
         self._remaining[k] = sum(tk.kind not in SCHEDULED_KINDS for tk in g.nodes)
         for before, after in cross_cycle_edges(self.layout, self.scenario, k):
@@ -172,7 +171,7 @@ class Simulation:
     def _maybe_ready(self, task: Task) -> None:
         if task in self.done or task in self.running or task in self.ready_since:
             return
-        if all(p in self.done for p in self.graph.predecessors(task)):
+        if all(p in self.done for p in self.graph.predecessors[task]):
             self.ready_since[task] = self.t
 
     def ready_tasks(self) -> list[Task]:
@@ -180,7 +179,7 @@ class Simulation:
         the scheduled actors' tasks are the simulation's own and not among them."""
         return sorted(
             (tk for tk in self.ready_since if tk.kind not in SCHEDULED_KINDS),
-            key=lambda tk: (tk.cycle, self.graph.nodes[tk]["rank"], tk),
+            key=self.graph.priority.__getitem__,
         )
 
     def _dispatch_scheduled(self) -> None:
@@ -204,9 +203,11 @@ class Simulation:
         gated at ``setpoint_pa`` (None: its section's setpoint)."""
         if self.roster is not None and not self.roster.producing(self.t):
             return f"roster:{self.roster.window_at(self.t).category}"
-        busy = [r for r in task.robots if self._busy_tables(r)[0][r] > self.t + 1e-9]
-        if busy:
-            return f"busy:{busy[0]}"
+        now = self.t + 1e-9
+        for r in task.robots:
+            until = self.busy_until.get(r)
+            if (self.actor_busy_until[r] if until is None else until) > now:
+                return f"busy:{r}"
         kind = task.kind
         if kind is TaskKind.CUT:
             return self._gate_cut(task)
@@ -428,7 +429,7 @@ class Simulation:
     def _on_start(self, task: Task) -> None:
         if task.kind is TaskKind.CUT:
             self.state.cutter_section = task.section
-            if self.graph.nodes[task]["rank"] == 0:
+            if self.graph.rank[task] == 0:
                 self.pass_start_s.append(self.t)
         elif task.kind is TaskKind.ADVANCE:
             tsr = self.layout.tsrs_of_section(task.section)[task.tsr]
@@ -579,7 +580,7 @@ class Simulation:
                 self.cycle_end_s.append(self.t)
                 self.events.append(Event(self.t, "info", "face", f"cycle {task.cycle} done"))
                 self._prune(task.cycle)
-        for succ in list(self.graph.successors(task)):
+        for succ in list(self.graph.successors[task]):
             self._maybe_ready(succ)
 
     def _warn_on_limits(self, task: Task, outcome: Outcome) -> None:
@@ -604,8 +605,8 @@ class Simulation:
         """Forget the graph of cycles that are fully done, keeping memory flat. Without
         ``keep_history``, also forget the records, events and exposure steps from before
         the last finished cycle (the KPIs read running totals and that cycle's records)."""
-        old = [tk for tk in self.graph.nodes if tk.cycle < cycle and tk in self.done]
-        self.graph.remove_nodes_from(old)
+        old = [tk for tk in self.graph.rank if tk.cycle < cycle and tk in self.done]
+        self.graph.remove(old)
         self.done.difference_update(old)
         if not self.keep_history:
             self.records = [r for r in self.records if r.task.cycle >= cycle]
@@ -638,8 +639,9 @@ def setpoint_in_window(
 ) -> bool:
     """A moving part's setpoint lies in its window, given the stationary pressure."""
     tsr = predictor.tsr
-    p_min_pa = derived.p_min_pa(predictor.scenario)
-    window = pressure_window(tsr.model, moving, stationary_pa, p_min_pa, p_max_pa, tsr.drive.a_max)
+    window = pressure_window(
+        tsr.model, moving, stationary_pa, predictor.p_min_pa, p_max_pa, tsr.drive.a_max
+    )
     return bool(window.contains(setpoint_pa))
 
 
@@ -654,8 +656,9 @@ def drive_window_pa(
     """The feasible setting-pressure window (low, upper) in Pa of moving part ``moving``
     (see Simulation.drive_window_pa)."""
     tsr = predictor.tsr
-    p_min_pa = derived.p_min_pa(predictor.scenario)
-    window = pressure_window(tsr.model, moving, stationary_pa, p_min_pa, p_max_pa, tsr.drive.a_max)
+    window = pressure_window(
+        tsr.model, moving, stationary_pa, predictor.p_min_pa, p_max_pa, tsr.drive.a_max
+    )
     low, upper = float(window.low), float(window.upper)
     if not low < upper:
         return low, upper

@@ -165,6 +165,10 @@ class FaceParallelEnv(ParallelEnv):
         #: The setting pressure (Pa) of each offered drive action; None is the setpoint.
         self._setpoints: dict[tuple[str, int], float | None] = {}
         self._masks = np.zeros((len(self.possible_agents), n_actions), np.int8)
+        self._wait_only = np.zeros_like(self._masks)
+        self._wait_only[:, WAIT] = 1
+        self._other_levels = [level for level in range(len(LEVELS)) if level != SET_LEVEL]
+        self._agent_rows: dict[Task, tuple[str, int]] = {}
         self._plan_view: PlanView | None = None
         self._live: LiveView | None = None
         self.steps = 0
@@ -202,7 +206,8 @@ class FaceParallelEnv(ParallelEnv):
         self.sim = make_simulation(
             configure(self.scenario, seed=run_seed), predictor=self.sim.predictor
         )
-        self._observer = Observer(self.sim, self.robots, self.horizon_s)
+        self._observer.attach(self.sim)
+        self._agent_rows.clear()
         self._plan_view = PlanView(self.sim) if self.render_mode is not None else None
         if self.render_mode == "human":
             from facesim.viz.live import LiveView  # rerun loads only for a live view
@@ -381,55 +386,65 @@ class FaceParallelEnv(ParallelEnv):
         self._ready = []
         self.offers = {a: {} for a in self.possible_agents}
         self._setpoints = {}
-        self._masks[:] = 0
-        self._masks[:, WAIT] = 1
+        np.copyto(self._masks, self._wait_only)
 
     def _offer(self) -> bool:
         """Gate every ready task; fill the masks. True when some command is legal."""
         sim = self.sim
-        self._ready = [(task, sim.gate(task)) for task in sim.ready_tasks()]
+        gate = sim.gate
+        self._ready = ready = [(task, gate(task)) for task in sim.ready_tasks()]
         offers: dict[str, dict[int, Task]] = {a: {} for a in self.possible_agents}
         setpoints: dict[tuple[str, int], float | None] = {}
         masks = self._masks
-        masks[:] = 0
-        masks[:, WAIT] = 1
-        for task, reason in self._ready:
-            agent = self._agent_of_task(task)
+        np.copyto(masks, self._wait_only)
+        for task, reason in ready:
             if task.kind is not TaskKind.ADVANCE:
-                legal = [] if reason is not None else [(action_of(task), None)]
+                if reason is not None:
+                    continue
+                legal = [(action_of(task), None)]
             elif reason is not None and reason not in PRESSURE_GATES:
                 continue
             else:
-                legal = []
-                for level in range(len(LEVELS)):
-                    if level == SET_LEVEL:
-                        if reason is None:
-                            legal.append((action_of(task), None))
-                        continue
-                    pressure = self._level_pa(task, level)
-                    if sim.gate(task, pressure) is None:
+                legal = [(action_of(task), None)] if reason is None else []
+                low, upper = sim.drive_window_pa(task)
+                for level in self._other_levels:
+                    pressure = low + LEVEL_FRACTION[LEVELS[level]] * (upper - low)
+                    if gate(task, pressure) is None:
                         legal.append((action_of(task, level), pressure))
+            agent, row = self._agent_row(task)
+            own = offers[agent]
             for index, pressure in legal:
-                if index not in offers[agent]:
-                    offers[agent][index] = task
+                if index not in own:
+                    own[index] = task
                     setpoints[agent, index] = pressure
-                    masks[self._row[agent], index] = 1
+                    masks[row, index] = 1
         self.offers = offers
         self._setpoints = setpoints
         return bool(setpoints)
 
+    def _agent_row(self, task: Task) -> tuple[str, int]:
+        """The agent that commands ``task`` and its row in the masks and observations
+        (looked up once per task: the env asks at every event)."""
+        found = self._agent_rows.get(task)
+        if found is None:
+            agent = self._agent_of_task(task)
+            found = self._agent_rows[task] = (agent, self._row[agent])
+        return found
+
     # -- observations, rewards, infos ---------------------------------------------
     def _observations(self) -> dict[str, Any]:
-        first: dict[str, tuple[Task, str | None]] = {}
-        for task, reason in self._ready:
-            first.setdefault(self._agent_of_task(task), (task, reason))
-        rows = self._observer.observations([first.get(a) for a in self.possible_agents])
+        first: list[tuple[Task, str | None] | None] = [None] * len(self.possible_agents)
+        for entry in self._ready:
+            row = self._agent_row(entry[0])[1]
+            if first[row] is None:
+                first[row] = entry
+        rows = self._observer.observations(first)
+        # Agents end together, so live agents are all of them, in the rows' order.
         if self.flatten_observations:
-            return {a: rows[self._row[a]] for a in self.agents}
-        masks = self._masks.copy()
+            return dict(zip(self.agents, rows, strict=True))
         return {
-            a: {"observation": rows[self._row[a]], "action_mask": masks[self._row[a]]}
-            for a in self.agents
+            a: {"observation": obs, "action_mask": mask}
+            for a, obs, mask in zip(self.agents, rows, self._masks.copy(), strict=True)
         }
 
     def _shared_units(self) -> dict[str, float]:

@@ -70,7 +70,7 @@ def face_advance_fast_m(sim: Simulation) -> float:
     """sim.face_advance_m without numpy's overhead on a short list (the env reads it
     every step); equal to it up to rounding in the last digit."""
     supports = sim.state.support_x_m
-    return sum(x[1] for x in supports) / len(supports)
+    return sum([x[1] for x in supports]) / len(supports)
 
 
 def max_cycles_in(scenario: Scenario, layout: FaceLayout) -> float:
@@ -148,6 +148,11 @@ class Observer:
         self.low, self.high = obs_bounds(sim.scenario, lay)
         self.state_low, self.state_high = self._state_bounds()
         self._obs = np.empty((len(agents), OBS_SIZE), np.float32)
+
+    def attach(self, sim: Simulation) -> None:
+        """Observe ``sim``, a new episode of the same scenario (seed aside)."""
+        self.sim = sim
+        self.push = None
 
     def _gather(self, cutter_section: int) -> np.ndarray:
         """The (2, n_agents, OBS_SIZE) indices into the quantity vector: plus, minus."""

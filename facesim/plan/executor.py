@@ -82,6 +82,9 @@ class FastExecutor:
         self.platform_friction_n = derived.platform_friction_n(scenario)
         self.conveyor_push_n = derived.conveyor_push_n(scenario)
         self.push_holding_n = float(breakaway_force(robots.tsr.model, 1, self.stable_pa))
+        self.setpoints_pa = derived.setpoints_pa(scenario)  # (support 1, support 2)
+        self.p_min_pa = derived.p_min_pa(scenario)
+        self.p_max_pa = derived.p_max_pa(scenario)
 
     def cut_duration_s(self, task: Task, state: FaceState) -> float:
         """Sump (first section of a pass) plus the section, and its end zone at a face end."""

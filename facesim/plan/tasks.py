@@ -285,3 +285,54 @@ def _cross_cycle_edges(
             )
         )
     return tuple(edges)
+
+
+class TaskGraph:
+    """A run's growing task graph, as plain dicts: the event loop asks for a task's
+    predecessors, successors and priority at every event, which networkx answers
+    several times slower. Successors keep the order their edges were added in."""
+
+    def __init__(self) -> None:
+        self.rank: dict[Task, int] = {}
+        #: The scheduler's priority of each task: cycle, rank, then Task order.
+        self.priority: dict[Task, tuple] = {}
+        self.predecessors: dict[Task, dict[Task, None]] = {}
+        self.successors: dict[Task, dict[Task, None]] = {}
+
+    def __contains__(self, task: object) -> bool:
+        return task in self.rank
+
+    def __len__(self) -> int:
+        return len(self.rank)
+
+    def add_cycle(self, graph: nx.DiGraph) -> None:
+        """Add one cycle's tasks (with their ``rank``) and edges."""
+        for task, rank in graph.nodes(data="rank"):
+            self.rank[task] = rank
+            self.priority[task] = (task.cycle, rank, *_fields(task))
+            self.predecessors[task] = {}
+            self.successors[task] = {}
+        for before, after in graph.edges:
+            self.add_edge(before, after)
+
+    def add_edge(self, before: Task, after: Task) -> None:
+        """``after`` waits for ``before`` (adding an edge twice adds it once)."""
+        self.successors[before][after] = None
+        self.predecessors[after][before] = None
+
+    def remove(self, tasks: list[Task]) -> None:
+        """Forget ``tasks`` and every edge that touches them."""
+        for task in tasks:
+            for after in self.successors.pop(task):
+                if after in self.rank:
+                    del self.predecessors[after][task]
+            for before in self.predecessors.pop(task, {}):
+                if before in self.successors:
+                    del self.successors[before][task]
+            del self.rank[task]
+            del self.priority[task]
+
+
+def _fields(task: Task) -> tuple:
+    """Task's fields in the order its ``order=True`` comparison reads them."""
+    return (task.cycle, task.kind, task.section, task.tsr, task.support, task.passno, task.side)
