@@ -213,3 +213,8 @@ def make_cylinder(
     pin.error_bias = 0.0  # reach the commanded length within one step
     pin.collide_bodies = False
     return pin
+
+
+def pin_length(pin: pymunk.PinJoint) -> float:
+    """Distance in m between a pin's two anchors, as the bodies lie."""
+    return float((pin.a.local_to_world(pin.anchor_a) - pin.b.local_to_world(pin.anchor_b)).length)
