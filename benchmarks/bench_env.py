@@ -39,10 +39,9 @@ class Runner:
     def _actions(self) -> dict[str, Any]:
         if not self.masked:
             return {a: self.env.action_space(a).sample() for a in self.env.agents}
-        agents = list(self.observations)
-        masks = np.stack([self.observations[a]["action_mask"] for a in agents])
+        masks = np.array([o["action_mask"] for o in self.observations.values()])
         picks = np.argmax(masks * self.rng.random(masks.shape), axis=1)
-        return dict(zip(agents, picks.tolist(), strict=True))
+        return dict(zip(self.observations, picks.tolist(), strict=True))
 
     def steps_per_s(self, seconds: float) -> float:
         """Steps per second over about ``seconds``, resets included in the time."""

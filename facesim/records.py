@@ -111,16 +111,15 @@ class RecordTotals:
             if record.waited_on:
                 self.waited_on[robot][record.waited_on] += 1
         o = record.outcome
-        task_id = record.task.id
         if o.force_peak_n > self.force_max_n:
             self.force_max_n, self.force_limit_n = o.force_peak_n, o.force_limit_n
-            self.force_max_task = task_id
+            self.force_max_task = record.task.id
         if o.force_peak_n > 0 and o.force_peak_n / o.force_limit_n > self.utilisation_max:
             self.utilisation_max = o.force_peak_n / o.force_limit_n
-            self.utilisation_max_task = task_id
+            self.utilisation_max_task = record.task.id
         if o.friction_margin < self.friction_margin_min:
             self.friction_margin_min = o.friction_margin
-            self.friction_margin_min_task = task_id
+            self.friction_margin_min_task = record.task.id
         self.articulation_max_rad = max(self.articulation_max_rad, o.articulation_rad)
         if not o.stalled:
             self.tasks_done[record.task.kind.value] += 1

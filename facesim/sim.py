@@ -329,7 +329,8 @@ class Simulation:
             outcome = self.subsystems.execute(task)
         else:
             outcome = self.executor.execute(task, self.state)
-        outcome, crews = self.subsystems.on_start(task, outcome, self.t, self._free_crews())
+        crews = self._free_crews() if task.kind is TaskKind.BOLT else []  # only a bolt asks
+        outcome, crews = self.subsystems.on_start(task, outcome, self.t, crews)
         robots = self._robots_of[task] = task.robots + crews
         windows = self._draw_delays(task, outcome.duration_s)
         fault_s = sum(b - a for a, b, _ in windows)

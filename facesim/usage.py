@@ -135,6 +135,12 @@ class TimeUsage:
         if b_s <= a_s:
             return
         spans = [(task, sim.delay_windows.get(task, [])) for task in sim.running]
+        if not any(windows for _, windows in spans):  # the common case: no delay now
+            if spans:
+                self.face_s["working"] += b_s - a_s
+            else:
+                self._not_working(self.face_s, a_s, b_s, f"waiting:{self._face_reason(sim)}")
+            return
         points = sorted(
             {a_s, b_s}
             | {x for _, windows in spans for w in windows for x in w[:2] if a_s < x < b_s}

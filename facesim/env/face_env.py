@@ -140,6 +140,7 @@ class FaceParallelEnv(ParallelEnv):
         self.robots = list(robot_ids(self.sim.layout))
         self.agent_of_robot = agent_names(self.robots)
         self.possible_agents = [self.agent_of_robot[r] for r in self.robots]
+        self._agent_set = frozenset(self.possible_agents)
         self.agents = []
         n_actions = len(ACTIONS)
         self._observer = Observer(self.sim, self.robots, self.horizon_s)
@@ -248,8 +249,8 @@ class FaceParallelEnv(ParallelEnv):
         """
         if not self.agents:
             raise RuntimeError("step() after the episode ended: call reset()")
-        unknown = set(actions) - set(self.agents)
-        if unknown:
+        if not self._agent_set.issuperset(actions):  # live agents are all of them
+            unknown = set(actions) - self._agent_set
             raise ValueError(f"actions: expected live agents, got {sorted(unknown)}")
         chosen: dict[Task, tuple[str, float | None]] = {}
         invalid: dict[str, str] = {}
@@ -288,23 +289,21 @@ class FaceParallelEnv(ParallelEnv):
             common["kpis"] = kpis
         if self.deadlock:
             common["deadlock"] = self.deadlock
-        rewards, infos = {}, {}
-        for agent in self.agents:
-            info = dict(common)
-            if agent in invalid:
-                own = dict(units, gate_violations=1.0)
-                info["reward_units"] = own
-                info["reward_terms"] = self._weighted(own)
-                info["invalid_action"] = True
-                info["invalid_reason"] = invalid[agent]
-                rewards[agent] = float(sum(info["reward_terms"].values()))
-            else:
-                rewards[agent] = shared_reward
-            if agent in preempted:
-                info["preempted"] = preempted[agent]
-            if self.flatten_observations:
-                info["action_mask"] = self._masks[self._row[agent]].copy()
-            infos[agent] = info
+        rewards = dict.fromkeys(self.agents, shared_reward)
+        infos = {agent: common.copy() for agent in self.agents}
+        for agent, reason in invalid.items():
+            info = infos[agent]
+            own = dict(units, gate_violations=1.0)
+            info["reward_units"] = own
+            info["reward_terms"] = self._weighted(own)
+            info["invalid_action"] = True
+            info["invalid_reason"] = reason
+            rewards[agent] = float(sum(info["reward_terms"].values()))
+        for agent, reason in preempted.items():
+            infos[agent]["preempted"] = reason
+        if self.flatten_observations:
+            for info, mask in zip(infos.values(), self._masks.copy(), strict=True):
+                info["action_mask"] = mask
         terminations = dict.fromkeys(self.agents, bool(self.deadlock))
         truncations = dict.fromkeys(self.agents, over and not self.deadlock)
         if over:

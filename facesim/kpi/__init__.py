@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
+import bisect
 import math
 from typing import Any
 
-import networkx as nx
 import numpy as np
 
 from facesim.kpi.planner import planner_kpis
@@ -29,19 +29,35 @@ def critical_path(records: list[TaskRecord], cycle: int) -> list[str]:
     mine = [r for r in records if r.task.cycle == cycle]
     if not mine:
         return []
-    g = nx.DiGraph()
     ends = sorted(mine, key=lambda r: (r.end_s, r.start_s))
-    end_times = np.array([e.end_s for e in ends])
+    end_times = [e.end_s for e in ends]
+    # Each record starts on at most one: the latest one to end by its start. Records are
+    # indexed in end order (a retried task has several records) and links only run from
+    # lower to higher indices, so the chains form a forest. A link weighs the record's
+    # own duration, so a chain weighs its busy time.
+    parent = list(range(len(ends)))
+    length = [0.0] * len(ends)
+    children: list[list[int]] = [[] for _ in ends]
+    roots = []
     for i, r in enumerate(ends):
-        # The record it started on: the latest one to end by its start. Nodes are record
-        # indices in end order (a retried task has several records) and edges only run
-        # from lower to higher indices, so the graph is a DAG. An edge weighs the
-        # record's own duration, so a path weighs the chain's busy time.
-        k = min(int(np.searchsorted(end_times, r.start_s + 1e-9, side="right")), i)
-        g.add_node(i)
+        k = min(bisect.bisect_right(end_times, r.start_s + 1e-9), i)
         if k > 0:
-            g.add_edge(k - 1, i, weight=r.end_s - r.start_s)
-    return [ends[i].task.id for i in nx.dag_longest_path(g, weight="weight", default_weight=0.0)]
+            parent[i] = k - 1
+            children[k - 1].append(i)
+            length[i] = length[k - 1] + (r.end_s - r.start_s)
+        else:
+            roots.append(i)
+    # The longest chain's end, the first among equals in breadth-first order (as
+    # networkx's dag_longest_path breaks ties, over its topological generations).
+    order, generation = [], roots
+    while generation:
+        order += generation
+        generation = [c for p in generation for c in children[p]]
+    end = max(order, key=length.__getitem__)
+    path = [end]
+    while parent[path[-1]] != path[-1]:
+        path.append(parent[path[-1]])
+    return [ends[i].task.id for i in reversed(path)]
 
 
 def compute_kpis(sim: Simulation, wall_s: float | None = None) -> dict[str, Any]:
