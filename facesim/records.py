@@ -139,7 +139,11 @@ def _own_s(task: Task, start_s: float, end_s: float, clearance_s: float) -> dict
 
 
 def _plus(chain: dict[str, float], own: dict[str, float]) -> dict[str, float]:
-    return {k: chain[k] + own.get(k, 0.0) for k in SUBSYSTEMS}
+    # chain has every subsystem, in SUBSYSTEMS' order, and own some of them.
+    out = chain.copy()
+    for k, seconds in own.items():
+        out[k] += seconds
+    return out
 
 
 @dataclass

@@ -171,7 +171,7 @@ class Simulation:
     def _maybe_ready(self, task: Task) -> None:
         if task in self.done or task in self.running or task in self.ready_since:
             return
-        if all(p in self.done for p in self.graph.predecessors[task]):
+        if self.done.issuperset(self.graph.predecessors[task]):
             self.ready_since[task] = self.t
 
     def ready_tasks(self) -> list[Task]:
@@ -317,6 +317,12 @@ class Simulation:
         reason = self.gate(task, setpoint_pa)
         if reason is not None:
             raise ValueError(f"task {task.id} refused: {reason}")
+        self.start_gated(task, setpoint_pa)
+
+    def start_gated(self, task: Task, setpoint_pa: float | None = None) -> None:
+        """Start ready ``task`` whose gates ``gate(task, setpoint_pa)`` has just found met,
+        at this instant and with nothing started since (a policy that gates every ready
+        task need not have them checked twice); ``start`` checks them itself."""
         if task.kind is TaskKind.ADVANCE:
             self._setpoint_of[task] = (
                 self.setpoints_by_section[task.section][task.support - 1]

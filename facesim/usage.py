@@ -12,6 +12,7 @@ are held and none works, else by the calendar or by what held the first ready ta
 
 from __future__ import annotations
 
+import functools
 import re
 from collections import Counter
 from typing import Any, Protocol
@@ -44,9 +45,11 @@ class ObservedSimulation(Protocol):
 
 
 PREDECESSORS = "predecessors"
+_WAITING_PREDECESSORS = f"waiting:{PREDECESSORS}"
 _ROBOT_NUMBER = re.compile(r"_\d+$")
 
 
+@functools.lru_cache(maxsize=512)
 def wait_reason(reason: str) -> str:
     """A gate or busy reason with robot numbers dropped: ``busy:group_3`` -> ``busy:group``."""
     return _ROBOT_NUMBER.sub("", reason) if reason else "unassigned"
@@ -74,7 +77,17 @@ class TimeUsage:
             return {"production": b_s - a_s} if b_s > a_s else {}
         return self.roster.overlap_s(a_s, b_s)
 
+    def _production_s(self, a_s: float, b_s: float) -> float:
+        """Production seconds of ``[a_s, b_s]``."""
+        if self.roster is None:
+            return b_s - a_s if b_s > a_s else 0.0
+        return self.calendar(a_s, b_s).get("production", 0.0)
+
     def _not_working(self, into: Counter[str], a_s: float, b_s: float, label: str) -> None:
+        if self.roster is None:  # all production: the calendar in one step
+            if b_s > a_s:
+                into[label] += b_s - a_s
+            return
         for category, seconds in self.calendar(a_s, b_s).items():
             into[label if category == "production" else category] += seconds
 
@@ -84,13 +97,13 @@ class TimeUsage:
         """Fold a task's busy span into ``robot``'s sums; returns its delay seconds by kind."""
         into = self.robot_s[robot]
         delays: dict[str, float] = {}
-        available = self.calendar(a_s, b_s).get("production", 0.0)
+        available = self._production_s(a_s, b_s)
         busy = b_s - a_s
         for start, end, delay_kind in windows:
             start, end = max(start, a_s), min(end, b_s)
             if end > start:
                 delays[delay_kind] = delays.get(delay_kind, 0.0) + end - start
-                available -= self.calendar(start, end).get("production", 0.0)
+                available -= self._production_s(start, end)
                 busy -= end - start
         into["working"] += busy
         self.working_by_kind_s[robot][kind] += busy
@@ -112,7 +125,7 @@ class TimeUsage:
         into = self.robot_s[robot]
         cursor = self._cursor[robot]
         ready = min(max(ready_s, cursor), start_s)
-        self._not_working(into, cursor, ready, f"waiting:{PREDECESSORS}")
+        self._not_working(into, cursor, ready, _WAITING_PREDECESSORS)
         self._not_working(into, ready, start_s, f"waiting:{wait_reason(waited_on)}")
         self._working(robot, kind, start_s, end_s, windows)
         self._cursor[robot] = max(cursor, end_s)

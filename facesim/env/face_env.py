@@ -358,7 +358,7 @@ class FaceParallelEnv(ParallelEnv):
                 if agent:
                     preempted[agent] = reason
             elif agent:
-                sim.start(task, setpoint)
+                sim.start_gated(task, setpoint)  # gated just now, at this instant
                 started = True
         return preempted
 

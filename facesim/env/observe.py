@@ -148,6 +148,10 @@ class Observer:
         self.low, self.high = obs_bounds(sim.scenario, lay)
         self.state_low, self.state_high = self._state_bounds()
         self._obs = np.empty((len(agents), OBS_SIZE), np.float32)
+        self._x = np.zeros(self.slots.size)
+        self._x[: self.slots.cut] = self.constants
+        m = len(agents)
+        self._no_ready = np.array([0.0] * 3 * m + [MARGIN_CAP] * m + [0.0] * m)
 
     def attach(self, sim: Simulation) -> None:
         """Observe ``sim``, a new episode of the same scenario (seed aside)."""
@@ -200,27 +204,25 @@ class Observer:
             return self.pull
         return None
 
-    def _ready_fields(self, ready: list[tuple[Task, str | None] | None]) -> list[float]:
-        """has, legal, gated, margin and force of every agent's first ready task, in
-        the quantity vector's order."""
-        m = len(ready)
-        has, legal, gated = [0.0] * m, [0.0] * m, [0.0] * m
-        margin, force = [MARGIN_CAP] * m, [0.0] * m
+    def _ready_fields(self, x: np.ndarray, ready: list[tuple[Task, str | None] | None]) -> None:
+        """Write has, legal, gated, margin and force of every agent's first ready task
+        into the quantity vector ``x``."""
+        slots = self.slots
+        x[slots.has :] = self._no_ready
         for i, entry in enumerate(ready):
             if entry is None:
                 continue
             task, reason = entry
-            has[i] = 1.0
+            x[slots.has + i] = 1.0
             if reason is None:
-                legal[i] = 1.0
+                x[slots.legal + i] = 1.0
             elif not reason.startswith("busy:"):
-                gated[i] = 1.0
+                x[slots.gated + i] = 1.0
             outcome = self._outcome(task)
             if outcome is not None:
-                margin[i] = min(outcome.friction_margin, MARGIN_CAP)
+                x[slots.margin + i] = min(outcome.friction_margin, MARGIN_CAP)
                 if math.isfinite(outcome.force_limit_n):
-                    force[i] = outcome.force_peak_n / outcome.force_limit_n
-        return [*has, *legal, *gated, *margin, *force]
+                    x[slots.force + i] = outcome.force_peak_n / outcome.force_limit_n
 
     def _quantities(self, ready: list[tuple[Task, str | None] | None]) -> np.ndarray:
         """The flat vector the observations are gathered from (layout in _Slots)."""
@@ -228,21 +230,30 @@ class Observer:
         st = sim.state
         t = sim.t
         supports = st.support_x_m
-        busy_left = [until - t for until in sim.busy_until.values()]
-        values = itertools.chain(
-            self.constants,
-            st.cut_depth_m,
-            st.conveyor_offset_m,
-            itertools.chain.from_iterable(supports),
-            [0.5 * (a[0] + b[0]) for a, b in zip(supports[::2], supports[1::2], strict=True)],
-            [p / 1e6 for pair in st.setting_pressure_pa for p in pair],
-            [1.0 if b > 1e-9 else 0.0 for b in busy_left],
-            [b / 3600.0 for b in busy_left],
-            self._ready_fields(ready),
-            (st.cutter_y_m / self.face_m,),
-            self._progress_values(),
+        slots = self.slots
+        x = self._x
+        x[slots.cut : slots.busy] = np.fromiter(
+            itertools.chain(
+                st.cut_depth_m,
+                st.conveyor_offset_m,
+                itertools.chain.from_iterable(supports),
+                [0.5 * (a[0] + b[0]) for a, b in zip(supports[::2], supports[1::2], strict=True)],
+                itertools.chain.from_iterable(st.setting_pressure_pa),
+                sim.busy_until.values(),
+                (st.cutter_y_m / self.face_m,),
+                self._progress_values(),
+            ),
+            float,
+            slots.busy - slots.cut,
         )
-        return np.fromiter(values, float, self.slots.size)
+        pressures = x[slots.pressures : slots.pressures + 4 * self.n]
+        np.divide(pressures, 1e6, out=pressures)  # MPa
+        left = x[slots.busy_left : slots.busy_left + len(self.agents)]
+        np.subtract(left, t, out=left)
+        np.greater(left, 1e-9, out=x[slots.busy : slots.busy_h])
+        np.divide(left, 3600.0, out=x[slots.busy_h : slots.has])
+        self._ready_fields(x, ready)
+        return x
 
     def observations(self, ready: list[tuple[Task, str | None] | None]) -> np.ndarray:
         """The (n_agents, OBS_SIZE) observation matrix; ``ready[i]`` is agent i's first
@@ -253,9 +264,9 @@ class Observer:
             if st.cutter_section >= 0
             else min(int(st.cutter_y_m // self.sim.layout.section_width_m), self.n - 1)
         )
-        plus, minus = self.gather[section]
         x = self._quantities(ready)
-        obs = np.subtract(x.take(plus), x.take(minus), out=self._obs, casting="same_kind")
+        plus, minus = x.take(self.gather[section])
+        obs = np.subtract(plus, minus, out=self._obs, casting="same_kind")
         np.maximum(obs, self.low, out=obs)
         return np.minimum(obs, self.high, out=np.empty_like(obs))
 
@@ -316,10 +327,11 @@ class Observer:
 
 class _Slots:
     """Where each quantity of Observer._quantities starts in its flat vector: the
-    constants (0.0, 1.0, the agents' positions), then per section cut depth, conveyor
+    constants (0.0, 1.0, the agents' positions); per section cut depth, conveyor
     offset, the four supports' advance, support 1's mean advance and the four pressures
-    (MPa), per agent busy, busy hours and its first ready task's has, legal, gated,
-    margin and force, then the cutter's y and the four progress fields."""
+    (MPa); per agent the time left busy; the cutter's y and the four progress fields;
+    per agent busy (0/1) and busy hours, and its first ready task's has, legal, gated,
+    margin and force."""
 
     def __init__(self, n_sections: int, n_agents: int) -> None:
         n, m = n_sections, n_agents
@@ -330,11 +342,12 @@ class _Slots:
         self.supports = self.conveyor + n
         self.support_1_mean = self.supports + 4 * n
         self.pressures = self.support_1_mean + n
-        self.busy = self.pressures + 4 * n
+        self.busy_left = self.pressures + 4 * n
+        self.cutter_y = self.busy_left + m
+        self.progress = self.cutter_y + 1
+        self.busy = self.progress + 4
         self.busy_h = self.busy + m
         self.has = self.busy_h + m
         self.legal, self.gated = self.has + m, self.has + 2 * m
         self.margin, self.force = self.has + 3 * m, self.has + 4 * m
-        self.cutter_y = self.has + 5 * m
-        self.progress = self.cutter_y + 1
-        self.size = self.progress + 4
+        self.size = self.has + 5 * m

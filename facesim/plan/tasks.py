@@ -97,16 +97,19 @@ class Task:
     def robot_kind(self) -> str:
         """The delay class of the task's first robot (a field of ``[delays]``; the filler,
         a scheduled actor, draws no delays)."""
-        return {
-            TaskKind.CUT: "cutter",
-            TaskKind.FLIT: "cutter",
-            TaskKind.PUSH: "conveyor",
-            TaskKind.ADVANCE: "tsr",
-            TaskKind.PULL: "platform",
-            TaskKind.BOLT: "platform",
-            TaskKind.END_SUPPORT: "end_support",
-            TaskKind.FILL: "filler",
-        }[self.kind]
+        return _ROBOT_KIND[self.kind]
+
+
+_ROBOT_KIND = {
+    TaskKind.CUT: "cutter",
+    TaskKind.FLIT: "cutter",
+    TaskKind.PUSH: "conveyor",
+    TaskKind.ADVANCE: "tsr",
+    TaskKind.PULL: "platform",
+    TaskKind.BOLT: "platform",
+    TaskKind.END_SUPPORT: "end_support",
+    TaskKind.FILL: "filler",
+}
 
 
 FILLER_ID = "filler"
