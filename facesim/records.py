@@ -102,6 +102,8 @@ class RecordTotals:
     friction_margin_min: float = math.inf
     friction_margin_min_task: str = ""
     articulation_max_rad: float = 0.0
+    drive_margin_sum: float = 0.0  # the drives' safety margins (model.drive_margin), summed
+    drives: int = 0  # the drives that margin sums over (stalled ones count with 0)
 
     def add(self, record: TaskRecord) -> None:
         """Fold one finished record in."""

@@ -20,16 +20,20 @@ import numpy as np
 
 from facesim.faults import FaultManager
 from facesim.invariants import check_invariants
-from facesim.model import drive_force, pressure_window
+from facesim.model import drive_force, drive_margin, pressure_window
 from facesim.plan.executor import Executor, FaceState, FastExecutor, Outcome
 from facesim.plan.subsystems import SCHEDULED_KINDS, Subsystems
 from facesim.plan.tasks import (
+    RIGHTWARDS,
     Task,
     TaskGraph,
     TaskKind,
     cross_cycle_edges,
-    cut_order,
     cycle_graph,
+    default_direction,
+    end_zone_section,
+    pass_choice_allowed,
+    pass_order,
 )
 from facesim.records import ChainTrack, Event, ExposureTrack, RecordTotals, TaskRecord
 from facesim.roster import Roster
@@ -124,6 +128,8 @@ class Simulation:
         self.cycle_end_s: list[float] = []
         self.pass_start_s: list[float] = []  # when each cycle's first cut started
         self.released_cycles = 0
+        #: Each released pass's direction (RIGHTWARDS or LEFTWARDS), by cycle.
+        self.pass_directions: list[int] = []
         self._remaining: Counter[int] = Counter()
         self._heap: list[tuple[float, int, Task | Callable[[], None]]] = []
         self._task_end: dict[Task, float] = {}
@@ -153,20 +159,85 @@ class Simulation:
             self.schedule(following, self._roster_boundary)
 
     # -- task graph ---------------------------------------------------------------
-    def _release_cycle(self) -> None:
-        """Add the next cycle's tasks, linked to the earlier cycles' (``cross_cycle_edges``)."""
+    def _release_cycle(self, direction: int | None = None) -> None:
+        """Add the next cycle's tasks, linked to the earlier cycles' (``cross_cycle_edges``);
+        its pass runs in ``direction`` (None: the strategy's)."""
         k = self.released_cycles
-        g = cycle_graph(self.layout, self.scenario, k)
+        if direction is None:
+            previous = self.pass_directions[-1] if self.pass_directions else None
+            direction = default_direction(self.scenario, k, previous)
+        self.pass_directions.append(direction)
+        g = cycle_graph(self.layout, self.scenario, k, self.pass_directions)
         self.graph.add_cycle(g)
         # A cycle is done when its web is cut, supported and bolted; the filler trails it.
         self._remaining[k] = sum(tk.kind not in SCHEDULED_KINDS for tk in g.nodes)
-        for before, after in cross_cycle_edges(self.layout, self.scenario, k):
+        flit_before = k > 0 and Task(k - 1, TaskKind.FLIT) in self.graph
+        edges = cross_cycle_edges(self.layout, self.scenario, k, self.pass_directions, flit_before)
+        for before, after in edges:
             # A task no longer in the graph belongs to a cycle pruned as done.
             if before in self.graph and before not in self.done:
                 self.graph.add_edge(before, after)
         self.released_cycles += 1
         for task in g.nodes:
             self._maybe_ready(task)
+
+    def pass_alternative(self) -> Task | None:
+        """The first task of the other way to start the next pass, while the cutter may
+        still choose it and its predecessors are done, else None.
+
+        Between the last cut of a pass and the start of the next, the cutter stands at
+        one end of the face. The strategy's way (``default_direction``) either cuts away
+        from that end or flits to the other end first; the alternative is the other of
+        the two: a reverse pass from where the cutter stands (a cut of the end section
+        there, once its conveyor is pushed and its end support moved, as for any first
+        cut), or a flit that starts the pass from the far end. ``paper`` fixes its way.
+        """
+        k = self.released_cycles - 1
+        if k < 1 or len(self.pass_start_s) > k or not pass_choice_allowed(self.scenario):
+            return None
+        flit = Task(k - 1, TaskKind.FLIT)
+        if flit not in self.graph:
+            return flit
+        if flit in self.running or flit in self.done:
+            return None
+        n = self.layout.n_sections
+        here = pass_order(n, self.pass_directions[k - 1])[-1]
+        passes = max(1, self.scenario.strategy.partial_pushes)
+        side = "left" if here == end_zone_section(n, "left") else "right"
+        needs = (
+            Task(k - 1, TaskKind.PUSH, here, passno=passes - 1),
+            Task(k - 1, TaskKind.END_SUPPORT, side=side),
+        )
+        if all(t in self.done or t not in self.graph for t in needs):
+            return Task(k, TaskKind.CUT, here)
+        return None
+
+    def _switch_pass(self) -> None:
+        """Start the next pass the other way (``pass_alternative``): rebuild its cycle's
+        graph in the other direction and add or drop the flit before it. Nothing of that
+        cycle has started (every task of it follows one of its cuts)."""
+        k = self.released_cycles - 1
+        old = [tk for tk in self.graph.rank if tk.cycle == k]
+        self.graph.remove(old)
+        for tk in old:
+            self.ready_since.pop(tk, None)
+            self.blocked.pop(tk, None)
+        del self._remaining[k]
+        flit = Task(k - 1, TaskKind.FLIT)
+        if flit in self.graph:
+            self.graph.remove([flit])
+            self.ready_since.pop(flit, None)
+            self.blocked.pop(flit, None)
+            self._count_done(flit)
+        else:
+            last = pass_order(self.layout.n_sections, self.pass_directions[k - 1])[-1]
+            self.graph.add_task(flit, rank=self.layout.n_sections)
+            self.graph.add_edge(Task(k - 1, TaskKind.CUT, last), flit)
+            self._remaining[k - 1] += 1
+            self.ready_since[flit] = self.t
+        direction = -self.pass_directions.pop()
+        self.released_cycles = k
+        self._release_cycle(direction)
 
     def _maybe_ready(self, task: Task) -> None:
         if task in self.done or task in self.running or task in self.ready_since:
@@ -313,7 +384,12 @@ class Simulation:
         """Start ``task`` now; a drive sets its moving part to ``setpoint_pa`` (None: its
         section's setpoint). Raises ValueError if it is not ready or a gate is unmet."""
         if task not in self.ready_since:
-            raise ValueError(f"task {task.id} is not ready")
+            if task != self.pass_alternative():
+                raise ValueError(f"task {task.id} is not ready")
+            reason = self.gate(task)
+            if reason is not None:
+                raise ValueError(f"task {task.id} refused: {reason}")
+            self._switch_pass()
         reason = self.gate(task, setpoint_pa)
         if reason is not None:
             raise ValueError(f"task {task.id} refused: {reason}")
@@ -449,15 +525,18 @@ class Simulation:
             st.cut_depth_m[task.section] += self._web
             st.cutter_section = -1
             st.first_cut_of_pass = False
-            st.cutter_y_m = float(self.layout.section_y_end_m[task.section])
+            direction = self.pass_directions[task.cycle]
+            lay = self.layout
+            ends = lay.section_y_end_m if direction == RIGHTWARDS else lay.section_y_start_m
+            st.cutter_y_m = float(ends[task.section])
             for t in self.layout.tsrs_of_section(task.section):
                 self.exposure.open((task.cycle, int(t)), self.t)
-            order = cut_order(self.layout, self.scenario, task.cycle)
-            if task.section == order[-1]:
+            if task.section == pass_order(lay.n_sections, direction)[-1]:
                 st.first_cut_of_pass = True
                 self._release_cycle()
-        elif kind is TaskKind.FLIT:
-            st.cutter_y_m = 0.0
+        elif kind is TaskKind.FLIT:  # to the end where the next pass starts
+            following = self.pass_directions[task.cycle + 1]
+            st.cutter_y_m = 0.0 if following == RIGHTWARDS else self.layout.face_length_m
         elif kind is TaskKind.FILL:
             self.subsystems.on_fill_end()
         elif kind is TaskKind.PUSH:
@@ -562,16 +641,16 @@ class Simulation:
             self.delay_history.extend((task, *window) for window in windows)
         self.chain.finish(record)
         if task.kind in (TaskKind.ADVANCE, TaskKind.PUSH, TaskKind.PULL):
-            predicted = (
-                self.predictor.advance_at(
+            predicted = None
+            if task.kind is TaskKind.ADVANCE:
+                setpoint = self._setpoint_of.pop(task)
+                self._add_drive_margin(task, setpoint, outcome)
+                predicted = self.predictor.advance_at(
                     task.support,
-                    self._setpoint_of.pop(task),
+                    setpoint,
                     self.stable_by_section[task.section],
                     self.believed_friction[task.section],
                 )
-                if task.kind is TaskKind.ADVANCE
-                else None
-            )
             if self.faults.on_outcome(task, outcome, predicted):
                 if task.kind is TaskKind.ADVANCE:  # the move stopped: reset its pressure
                     tsr = int(self.layout.tsrs_of_section(task.section)[task.tsr])
@@ -582,13 +661,31 @@ class Simulation:
         self.done.add(task)
         self._on_end(task, outcome)
         if task.kind not in SCHEDULED_KINDS:
-            self._remaining[task.cycle] -= 1
-            if self._remaining[task.cycle] == 0:
-                self.cycle_end_s.append(self.t)
-                self.events.append(Event(self.t, "info", "face", f"cycle {task.cycle} done"))
-                self._prune(task.cycle)
+            self._count_done(task)
         for succ in list(self.graph.successors[task]):
             self._maybe_ready(succ)
+
+    def _add_drive_margin(self, task: Task, setpoint_pa: float, outcome: Outcome) -> None:
+        """Fold a finished drive's safety margin (``model.drive_margin``) into the totals."""
+        margin = drive_margin(
+            self.scenario.robots.tsr.model,
+            task.support,
+            setpoint_pa,
+            self.p_min_pa,
+            outcome.force_peak_n,
+            outcome.force_limit_n,
+            outcome.friction_margin,
+        )
+        self.totals.drive_margin_sum += margin
+        self.totals.drives += 1
+
+    def _count_done(self, task: Task) -> None:
+        """One task fewer left in its cycle; the cycle is done when none is left."""
+        self._remaining[task.cycle] -= 1
+        if self._remaining[task.cycle] == 0:
+            self.cycle_end_s.append(self.t)
+            self.events.append(Event(self.t, "info", "face", f"cycle {task.cycle} done"))
+            self._prune(task.cycle)
 
     def _warn_on_limits(self, task: Task, outcome: Outcome) -> None:
         """A move that met its cylinder relief, or whose stationary part kept less friction

@@ -47,9 +47,16 @@ if TYPE_CHECKING:
     from facesim.viz.live import LiveView
 
 #: The named reward terms, in the order of infos[agent]["reward_terms"].
-REWARD_TERMS = ("advance", "cut", "roof_exposure", "gate_violation", "fault")
+REWARD_TERMS = ("advance", "cut", "roof_exposure", "gate_violation", "fault", "drive_margin")
 #: Each term's raw quantity, in its own unit, in infos[agent]["reward_units"].
-REWARD_UNITS = ("advance_m", "cut_m", "roof_exposure_m2h", "gate_violations", "faults")
+REWARD_UNITS = (
+    "advance_m",
+    "cut_m",
+    "roof_exposure_m2h",
+    "gate_violations",
+    "faults",
+    "drive_margin",
+)
 
 
 #: The gates a drive's setting pressure decides; a drive held by another is held at
@@ -165,6 +172,8 @@ class FaceParallelEnv(ParallelEnv):
         self.offers: dict[str, dict[int, Task]] = {}
         #: The setting pressure (Pa) of each offered drive action; None is the setpoint.
         self._setpoints: dict[tuple[str, int], float | None] = {}
+        #: The cutter's offer of the other way to start the next pass (agent, action, task).
+        self._alternative: tuple[str, int, Task] | None = None
         self._masks = np.zeros((len(self.possible_agents), n_actions), np.int8)
         self._wait_only = np.zeros_like(self._masks)
         self._wait_only[:, WAIT] = 1
@@ -223,6 +232,7 @@ class FaceParallelEnv(ParallelEnv):
         self._advance_m = 0.0
         self._cut_m = 0.0
         self._exposure_m2s = 0.0
+        self._drive_margin = 0.0
         self._run_to_decision(first=True)
         observations = self._observations()
         if self.flatten_observations:
@@ -319,6 +329,7 @@ class FaceParallelEnv(ParallelEnv):
             "roof_exposure": w.roof_exposure * units["roof_exposure_m2h"],
             "gate_violation": w.gate_violation * units["gate_violations"],
             "fault": w.fault * units["faults"],
+            "drive_margin": w.drive_margin * units["drive_margin"],
         }
 
     def _why_invalid(self, agent: str, index: int) -> str:
@@ -350,7 +361,12 @@ class FaceParallelEnv(ParallelEnv):
         sim = self.sim
         preempted: dict[str, str] = {}
         started = False  # until a task starts, the gates read as _offer found them
+        if self._alternative is not None and self._alternative[2] in chosen:
+            sim.start(self._alternative[2])  # the pass's other way: its graph changes
+            started = True
         for task, offered in self._ready:
+            if task not in sim.ready_since:
+                continue  # the first task of the pass's way the cutter did not take
             agent, setpoint = chosen.get(task, ("", None))
             reason = sim.gate(task, setpoint) if started or setpoint is not None else offered
             if reason is not None:
@@ -385,6 +401,7 @@ class FaceParallelEnv(ParallelEnv):
         self._ready = []
         self.offers = {a: {} for a in self.possible_agents}
         self._setpoints = {}
+        self._alternative = None
         np.copyto(self._masks, self._wait_only)
 
     def _offer(self) -> bool:
@@ -417,6 +434,16 @@ class FaceParallelEnv(ParallelEnv):
                     own[index] = task
                     setpoints[agent, index] = pressure
                     masks[row, index] = 1
+        self._alternative = None
+        other = sim.pass_alternative()
+        if other is not None:
+            index = action_of(other)
+            agent, row = self._agent_row(other)
+            if index not in offers[agent] and gate(other) is None:
+                offers[agent][index] = other
+                setpoints[agent, index] = None
+                masks[row, index] = 1
+                self._alternative = (agent, index, other)
         self.offers = offers
         self._setpoints = setpoints
         return bool(setpoints)
@@ -448,7 +475,8 @@ class FaceParallelEnv(ParallelEnv):
 
     def _shared_units(self) -> dict[str, float]:
         """The team quantities of the last step, in their own units: face advance (m),
-        mean cut depth (m), unsupported roof (m²·h) and faults (count)."""
+        mean cut depth (m), unsupported roof (m²·h), faults (count) and the summed safety
+        margins of the drives that ended (ratio)."""
         sim = self.sim
         advance = face_advance_fast_m(sim)
         cut_depth = sim.state.cut_depth_m
@@ -456,14 +484,17 @@ class FaceParallelEnv(ParallelEnv):
         ex = sim.exposure
         exposure = ex.total_m2s + ex.area_m2 * (sim.t - ex.last_t)
         faults_now = sum(sim.faults.counts.values())
+        margin = sim.totals.drive_margin_sum
         units = {
             "advance_m": advance - self._advance_m,
             "cut_m": cut - self._cut_m,
             "roof_exposure_m2h": (exposure - self._exposure_m2s) / 3600.0,
             "gate_violations": 0.0,
             "faults": float(faults_now - self._faults_seen),
+            "drive_margin": margin - self._drive_margin,
         }
         self._faults_seen = faults_now
+        self._drive_margin = margin
         self._advance_m = advance
         self._cut_m = cut
         self._exposure_m2s = exposure
@@ -513,8 +544,16 @@ def scheduler_actions(env: Any) -> dict[str, int]:
     these actions start exactly the tasks scheduler_policy would.
     """
     face: FaceParallelEnv = face_of(env)
+    other = face._alternative
     return {
-        a: next((i for i in face.offers[a] if level_of(i) in (None, SET_LEVEL)), WAIT)
+        a: next(
+            (
+                i
+                for i, task in face.offers[a].items()
+                if level_of(i) in (None, SET_LEVEL) and (other is None or task != other[2])
+            ),
+            WAIT,
+        )
         for a in face.agents
     }
 

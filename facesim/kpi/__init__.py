@@ -114,6 +114,7 @@ def compute_kpis(sim: Simulation, wall_s: float | None = None) -> dict[str, Any]
         if math.isfinite(totals.friction_margin_min)
         else None,
         "friction_margin_min_task": totals.friction_margin_min_task or None,
+        "drive_margin_mean": totals.drive_margin_sum / totals.drives if totals.drives else None,
         "conveyor_articulation_max": totals.articulation_max_rad
         / math.radians(sc.robots.conveyor.max_articulation_deg)
         if sc.run.fidelity == "physics"

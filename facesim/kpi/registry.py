@@ -273,6 +273,12 @@ KPIS: dict[str, Quantity] = _table(
             "The id of the task whose move set friction_margin_min.",
         ),
         (
+            "drive_margin_mean",
+            "1",
+            "drive margin mean",
+            "The mean safety margin of the TSR drives (see drive_margin); null without drives.",
+        ),
+        (
             "conveyor_articulation_max",
             "1",
             "conveyor joints max",
@@ -467,6 +473,14 @@ TERMS: dict[str, Quantity] = _table(
             "move puts on it, as a fraction of that force: 0 means it is about to slide.",
         ),
         (
+            "drive_margin",
+            "1",
+            "drive margin",
+            "A TSR drive's safety margin: the least of the moving beam's roof pressure above "
+            "p_min (1 - p_min/P_roof), the cylinder's room before relief (1 - force/limit) "
+            "and the stationary part's grip (1 - force/holding); 0 where one fails.",
+        ),
+        (
             "shift",
             "h",
             "shift",
@@ -628,6 +642,13 @@ TERMS: dict[str, Quantity] = _table(
             "",
             "gate violation reward",
             "The env's (negative) reward term for a command that ignored the action mask.",
+        ),
+        (
+            "reward_drive_margin",
+            "1",
+            "drive margin reward",
+            "The env's reward term for the safety margins (drive_margin) of the TSR drives "
+            "that ended in a step, summed: the setting pressure's trade.",
         ),
         (
             "reward_fault",

@@ -226,3 +226,31 @@ def pressure_window(
     ) / mov["S_floor"]
     low, high, p_max = np.broadcast_arrays(low, high, p_max)
     return PressureWindow(_scalar_or_array(low), _scalar_or_array(high), _scalar_or_array(p_max))
+
+
+def drive_margin(
+    params: TsrParams,
+    moving_support: int,
+    moving_pressure_pa: float,
+    p_min_pa: float,
+    force_n: float,
+    force_limit_n: float,
+    friction_margin: float,
+) -> float:
+    """A drive's safety margin: the least of its three shares of capacity left, each
+    ``1 - demand / capacity`` (0 where it fails, clipped at 0).
+
+    - roof: the moving beam's roof pressure (Eq. 1-7 at ``moving_pressure_pa``) above the
+      roof criterion, ``1 - p_min / P_roof``; it grows with the setting pressure;
+    - cylinder: ``1 - force / limit``, the room left before the relief valve;
+    - stationary part: ``1 - force / holding``, from ``friction_margin`` (holding over
+      force, minus one).
+
+    The last two shrink with the setting pressure (the drive force T = f·(Q_roof + Q_floor)
+    + m·a grows with it), so where p_min > 0 the margin peaks inside the window.
+    """
+    roof_pa = float(roof_pressure(params, moving_support, moving_pressure_pa))
+    roof = 1.0 - p_min_pa / roof_pa if roof_pa > 0 else 0.0
+    cylinder = 1.0 - force_n / force_limit_n
+    stationary = 1.0 - 1.0 / (1.0 + friction_margin) if friction_margin > -1.0 else 0.0
+    return max(0.0, min(roof, cylinder, stationary))

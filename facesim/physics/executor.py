@@ -102,8 +102,10 @@ class PhysicsExecutor:
             end = lay.section_y_end_m if rightwards else lay.section_y_start_m
             self.world.run(MoveCutter(float(end[task.section]), cutting=True))
             return Outcome(fast.cut_duration_s(task, state))
-        if kind is TaskKind.FLIT:
-            self.world.run(MoveCutter(0.0, cutting=False))
+        if kind is TaskKind.FLIT:  # to the other end, where the next pass starts
+            face_m = self.layout.face_length_m
+            far = 0.0 if self.world.cutter_y_m > face_m / 2 else face_m
+            self.world.run(MoveCutter(far, cutting=False))
             return Outcome(fast.flit_duration_s())
         if kind is TaskKind.BOLT:
             return Outcome(fast.bolt_duration_s())

@@ -9,6 +9,7 @@ of the graph too, but the simulation dispatches it (a scheduled actor, not a pol
 from __future__ import annotations
 
 import functools
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 
@@ -115,18 +116,62 @@ _ROBOT_KIND = {
 FILLER_ID = "filler"
 
 
-def cut_order(layout: FaceLayout, scenario: Scenario, cycle: int) -> list[int]:
+#: Pass directions: the cutter cuts left to right (+1) or right to left (-1).
+RIGHTWARDS, LEFTWARDS = 1, -1
+
+
+def pass_order(n_sections: int, direction: int) -> tuple[int, ...]:
+    """Sections in the order a pass of ``direction`` takes them."""
+    order = range(n_sections)
+    return tuple(order if direction == RIGHTWARDS else reversed(order))
+
+
+def default_direction(scenario: Scenario, cycle: int, previous: int | None = None) -> int:
+    """The strategy's direction of pass ``cycle``, after a pass of ``previous``.
+
+    ``paper`` and ``pipelined`` cut left to right (flitting back after a rightward
+    pass); ``bidirectional`` cuts away from the end where the last pass stopped (no
+    flit). The first pass starts at the left end.
+    """
+    return _default_direction(scenario.strategy.name, cycle, previous)
+
+
+def _default_direction(strategy: str, cycle: int, previous: int | None) -> int:
+    if cycle == 0 or previous is None:
+        return RIGHTWARDS
+    return -previous if strategy == "bidirectional" else RIGHTWARDS
+
+
+def _flits_after(strategy: str, direction: int) -> bool:
+    """Whether the strategy flits after a pass of ``direction``: when its next pass
+    starts at the other end from where this one stops."""
+    return _default_direction(strategy, 1, direction) == direction
+
+
+def pass_choice_allowed(scenario: Scenario) -> bool:
+    """Whether a policy may choose the next pass's direction (``pipelined`` and
+    ``bidirectional``; the paper fixes its order: left to right, flit back)."""
+    return scenario.strategy.name != "paper"
+
+
+def cut_order(
+    layout: FaceLayout, scenario: Scenario, cycle: int, directions: Sequence[int] = ()
+) -> list[int]:
     """Sections in the order the cutter takes them in ``cycle``.
 
-    Left to right, except that the bidirectional strategy cuts right to left on odd
-    cycles (it has no flit).
+    ``directions`` holds the passes' directions where a policy chose them; without,
+    the strategy's: left to right, except that the bidirectional strategy cuts right to
+    left on odd cycles (it has no flit).
     """
-    return list(_cut_order(layout.n_sections, scenario.strategy.name, cycle))
+    return list(pass_order(layout.n_sections, _directions(scenario, cycle, directions)[-1]))
 
 
-def _cut_order(n_sections: int, strategy: str, cycle: int) -> tuple[int, ...]:
-    order = range(n_sections)
-    return tuple(reversed(order) if strategy == "bidirectional" and cycle % 2 == 1 else order)
+def _directions(scenario: Scenario, cycle: int, directions: Sequence[int]) -> tuple[int, ...]:
+    """The directions of passes 0..``cycle``: those given, then the strategy's."""
+    out = list(directions[: cycle + 1])
+    while len(out) <= cycle:
+        out.append(default_direction(scenario, len(out), out[-1] if out else None))
+    return tuple(out)
 
 
 def group_limit(scenario: Scenario) -> int:
@@ -145,7 +190,9 @@ def end_zone_section(n_sections: int, side: str) -> int:
     return 0 if side == "left" else n_sections - 1
 
 
-def cycle_graph(layout: FaceLayout, scenario: Scenario, cycle: int) -> nx.DiGraph:
+def cycle_graph(
+    layout: FaceLayout, scenario: Scenario, cycle: int, directions: Sequence[int] = ()
+) -> nx.DiGraph:
     """The task graph of one cycle under the scenario's strategy.
 
     Per section, in §2.1's order: cut → push the conveyor (in ``partial_pushes``
@@ -157,9 +204,11 @@ def cycle_graph(layout: FaceLayout, scenario: Scenario, cycle: int) -> nx.DiGrap
     :func:`group_limit` places before it, so at most that many are at work at
     once (:func:`cross_cycle_edges` carries the chain over into the next cycle).
     An end support moves once the cut of its end zone (with the neighbouring section)
-    is done; ``paper`` and ``pipelined`` flit the cutter back to the left end after the
-    pass. The filler fills the web behind the face once every platform has been pulled
-    off it.
+    is done. The cutter flits to the other end after the pass where the strategy's next
+    pass starts there (``paper`` and ``pipelined`` after a rightward pass). The filler
+    fills the web behind the face once every platform has been pulled off it.
+    ``directions`` holds the passes' directions where a policy chose them (see
+    :func:`cut_order`).
 
     The graph is shared by every call for the same face, strategy and cycle (an env's
     episodes release the same cycles again): read it, do not change it.
@@ -171,13 +220,16 @@ def cycle_graph(layout: FaceLayout, scenario: Scenario, cycle: int) -> nx.DiGrap
         max(1, strategy.partial_pushes),
         group_limit(scenario),
         cycle,
+        _directions(scenario, cycle, directions)[-1],
     )
 
 
 @functools.lru_cache(maxsize=64)
-def _cycle_graph(n_sections: int, strategy: str, passes: int, depth: int, cycle: int) -> nx.DiGraph:
+def _cycle_graph(
+    n_sections: int, strategy: str, passes: int, depth: int, cycle: int, direction: int
+) -> nx.DiGraph:
     g = nx.DiGraph()
-    order = _cut_order(n_sections, strategy, cycle)
+    order = pass_order(n_sections, direction)
     pulls: list[Task] = []
     previous_cut: Task | None = None
     for rank, s in enumerate(order):
@@ -206,7 +258,7 @@ def _cycle_graph(n_sections: int, strategy: str, passes: int, depth: int, cycle:
     fill = Task(cycle, TaskKind.FILL)
     g.add_node(fill, rank=len(order) + 1)
     g.add_edges_from((pull, fill) for pull in pulls)
-    if strategy != "bidirectional":
+    if _flits_after(strategy, direction):
         flit = Task(cycle, TaskKind.FLIT)
         g.add_node(flit, rank=len(order))
         g.add_edge(Task(cycle, TaskKind.CUT, order[-1]), flit)
@@ -224,7 +276,11 @@ def _section_tasks(cycle: int, section: int, passes: int) -> list[Task]:
 
 
 def cross_cycle_edges(
-    layout: FaceLayout, scenario: Scenario, cycle: int
+    layout: FaceLayout,
+    scenario: Scenario,
+    cycle: int,
+    directions: Sequence[int] = (),
+    flit_before: bool | None = None,
 ) -> tuple[tuple[Task, Task], ...]:
     """Edges from earlier cycles' tasks into ``cycle``'s (none for cycle 0).
 
@@ -237,29 +293,40 @@ def cross_cycle_edges(
       waits for the pull of the group ``group_limit`` places before it in the sequence of
       every cycle's groups in cut order.
     - The filler fills the webs in turn.
+
+    ``directions`` are the passes' directions (see :func:`cut_order`); ``flit_before``
+    says whether the cutter flits after pass ``cycle - 1`` (None: the strategy's).
     """
     strategy = scenario.strategy
+    n, depth = layout.n_sections, group_limit(scenario)
+    if cycle == 0:
+        return ()
+    # The passes the edges reach back to: the last one and those of the group chain.
+    first = max(0, cycle - 1 - (depth + n - 1) // n)
+    dirs = _directions(scenario, cycle, directions)[first:]
+    if flit_before is None:
+        flit_before = _flits_after(strategy.name, dirs[-2])
     return _cross_cycle_edges(
-        layout.n_sections,
-        strategy.name,
-        max(1, strategy.partial_pushes),
-        group_limit(scenario),
-        cycle,
+        n, max(1, strategy.partial_pushes), depth, cycle, first, dirs, flit_before
     )
 
 
 @functools.lru_cache(maxsize=64)
 def _cross_cycle_edges(
-    n: int, strategy: str, passes: int, depth: int, cycle: int
+    n: int,
+    passes: int,
+    depth: int,
+    cycle: int,
+    first: int,
+    dirs: tuple[int, ...],
+    flit_before: bool,
 ) -> tuple[tuple[Task, Task], ...]:
-    if cycle == 0:
-        return ()
-    prev_order = _cut_order(n, strategy, cycle - 1)
-    order = _cut_order(n, strategy, cycle)
+    prev_order = pass_order(n, dirs[cycle - 1 - first])
+    order = pass_order(n, dirs[cycle - first])
     last_prev = (
-        Task(cycle - 1, TaskKind.CUT, prev_order[-1])
-        if strategy == "bidirectional"
-        else Task(cycle - 1, TaskKind.FLIT)
+        Task(cycle - 1, TaskKind.FLIT)
+        if flit_before
+        else Task(cycle - 1, TaskKind.CUT, prev_order[-1])
     )
     edges = [(last_prev, Task(cycle, TaskKind.CUT, order[0]))]
     for s in range(n):
@@ -283,7 +350,7 @@ def _cross_cycle_edges(
         k, r = divmod(before, n)
         edges.append(
             (
-                Task(k, TaskKind.PULL, _cut_order(n, strategy, k)[r]),
+                Task(k, TaskKind.PULL, pass_order(n, dirs[k - first])[r]),
                 Task(cycle, TaskKind.PUSH, order[rank], passno=0),
             )
         )
@@ -311,12 +378,16 @@ class TaskGraph:
     def add_cycle(self, graph: nx.DiGraph) -> None:
         """Add one cycle's tasks (with their ``rank``) and edges."""
         for task, rank in graph.nodes(data="rank"):
-            self.rank[task] = rank
-            self.priority[task] = (task.cycle, rank, *_fields(task))
-            self.predecessors[task] = {}
-            self.successors[task] = {}
+            self.add_task(task, rank)
         for before, after in graph.edges:
             self.add_edge(before, after)
+
+    def add_task(self, task: Task, rank: int) -> None:
+        """Add one task, with no edges yet, at ``rank`` within its cycle."""
+        self.rank[task] = rank
+        self.priority[task] = (task.cycle, rank, *_fields(task))
+        self.predecessors[task] = {}
+        self.successors[task] = {}
 
     def add_edge(self, before: Task, after: Task) -> None:
         """``after`` waits for ``before`` (adding an edge twice adds it once)."""

@@ -267,6 +267,7 @@ class RewardWeights:
     roof_exposure: float = -0.01  # per m²·h of unsupported roof
     gate_violation: float = -1.0  # per refused or invalid command
     fault: float = -1.0  # per fault event
+    drive_margin: float = 0.01  # per drive, times its safety margin (model.drive_margin)
 
 
 FAULT_KINDS = ("leak", "stall", "wet_floor", "soft_floor", "breakdown", "pan_joint")

@@ -15,7 +15,7 @@ from enum import IntEnum
 import numpy as np
 
 from facesim.plan.subsystems import crew_id
-from facesim.plan.tasks import Task, TaskKind, cut_order
+from facesim.plan.tasks import Task, TaskKind
 from facesim.records import TaskRecord
 from facesim.scenario.layout import FaceLayout
 from facesim.scenario.schema import Scenario
@@ -289,10 +289,11 @@ def _cutter_xy(
                 if task.section == n - 1
                 else float(layout.section_y_end_m[task.section])
             )
-            if cut_order(layout, scenario, task.cycle)[0] != 0:
-                y0, y1 = y1, y0  # a right-to-left pass of the bidirectional strategy
-        elif task.kind is TaskKind.FLIT:
-            y0, y1 = layout.face_length_m, 0.0
+            if knots_y[-1] > y0 + 1e-9:
+                y0, y1 = y1, y0  # a right-to-left pass: the cutter comes from the right
+        elif task.kind is TaskKind.FLIT:  # to the other end
+            y0 = knots_y[-1]
+            y1 = 0.0 if y0 > layout.face_length_m / 2 else layout.face_length_m
         else:
             continue
         x = web * task.cycle + web / 2

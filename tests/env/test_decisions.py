@@ -207,3 +207,168 @@ def test_a_deadlocked_face_terminates_every_agent_and_says_why() -> None:
     while normal.agents:
         _, _, terminations, truncations, _ = normal.step(scheduler_actions(normal))
     assert normal.deadlock == "" and all(truncations.values())
+
+
+def _pass_way_policy(env: face_env.FaceParallelEnv, take_other: bool) -> dict[str, int]:
+    """The scheduler, except that the cutter holds at a pass start until it may start
+    the pass the other way, and then does (``take_other``)."""
+    actions = scheduler_actions(env)
+    other = env._alternative
+    if take_other and other is not None:
+        actions[other[0]] = other[1]
+    elif take_other and ACTIONS[actions.get("cutter_0", WAIT)] == "flit":
+        actions["cutter_0"] = WAIT  # hold the flit: the cut back is not legal yet
+    return actions
+
+
+@pytest.mark.parametrize(
+    ("strategy", "first_other"),
+    [("pipelined", TaskKind.CUT), ("bidirectional", TaskKind.FLIT)],
+)
+def test_the_cutter_chooses_the_way_of_the_next_pass(strategy: str, first_other: TaskKind) -> None:
+    """Pipelined may cut back from the right end instead of flitting; bidirectional may
+    flit back and cut left to right again. Either way the run keeps every rule."""
+    from facesim.kpi.trace_check import check_run
+    from facesim.plan.tasks import LEFTWARDS, RIGHTWARDS
+
+    env = _env("face_15m", run__hours=4.0, strategy__name=strategy, delays__enabled=True)
+    env.reset(seed=2)
+    n = env.sim.layout.n_sections
+    seen: dict[int, TaskKind] = {}  # the pass's other way, by the pass it starts
+    while env.agents:
+        other = env._alternative
+        if other is not None:
+            assert other[0] == "cutter_0"
+            assert env.offers["cutter_0"][other[1]] == other[2]
+            seen[env.sim.released_cycles - 1] = other[2].kind
+        _, _, _, _, infos = env.step(_pass_way_policy(env, take_other=True))
+        assert not any(i["invalid_action"] for i in infos.values())
+    sim = env.sim
+    cycles = sim.released_cycles
+    assert len(seen) >= cycles - 1 >= 5
+    assert seen[1] is first_other
+    assert all(kind is TaskKind.FLIT for k, kind in seen.items() if k > 1)
+    flits = {r.task.cycle for r in sim.records if r.task.kind is TaskKind.FLIT}
+    if strategy == "pipelined":
+        # It cuts back from the right end (no flit after the first pass); from the left
+        # end its other way is the flit to the right, so every later pass runs leftwards.
+        assert sim.pass_directions == [RIGHTWARDS] + [LEFTWARDS] * (cycles - 1)
+        assert set(range(1, cycles - 2)) <= flits <= set(range(1, cycles - 1))
+    else:  # every pass left to right, after a flit back
+        assert sim.pass_directions == [RIGHTWARDS] * cycles
+        assert set(range(cycles - 2)) <= flits <= set(range(cycles - 1))
+    for k in range(1, cycles):
+        cuts = [
+            r.task.section for r in sim.records if r.task.kind is TaskKind.CUT and r.task.cycle == k
+        ]
+        want = list(range(n)) if sim.pass_directions[k] == RIGHTWARDS else list(range(n))[::-1]
+        assert cuts == want[: len(cuts)]
+    assert check_run(sim, env.kpis()) == []
+    assert env.kpis()["advance_m"] > 5.0
+
+
+def test_the_paper_fixes_the_way_of_every_pass() -> None:
+    env = _env("face_15m", run__hours=4.0)
+    observations, _ = env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    while env.agents:
+        assert env._alternative is None
+        actions = {
+            a: int(rng.choice(np.flatnonzero(o["action_mask"]))) for a, o in observations.items()
+        }
+        observations, *_ = env.step(actions)
+    assert env.sim.released_cycles >= 3
+    assert set(env.sim.pass_directions) == {1}
+
+
+@pytest.mark.parametrize(
+    ("name", "two", "other"), [("face_15m", 0.25, 0.8), ("face_40m", 0.07, 0.55)]
+)
+def test_a_bidirectional_cutter_has_a_choice_in_a_scheduler_shift(
+    name: str, two: float, other: float
+) -> None:
+    """Measured (seed 0, 8 h): the pass's other way is on offer on 83 % (15 m) and 59 %
+    (40 m) of steps, and the cutter has two legal commands at once on 28 % and 7.5 %."""
+    env = _env(name, strategy__name="bidirectional")
+    observations, _ = env.reset(seed=0)
+    steps = both = offered = 0
+    while env.agents:
+        both += observations["cutter_0"]["action_mask"][1:].sum() >= 2
+        offered += env._alternative is not None
+        observations, *_ = env.step(scheduler_actions(env))
+        steps += 1
+    assert steps > 300
+    assert both / steps >= two
+    assert offered / steps >= other
+
+
+def _first_drive(name: str) -> tuple[face_env.FaceParallelEnv, Any, dict[str, float]]:
+    """The env at group 0's first drive, and that drive's pressure at each level."""
+    env = _env(name, run__hours=2.0)
+    _until_group_0_drives(env)
+    task = env.offers["group_0"][ACTIONS.index("advance_tsr0_support1_set")]
+    low, upper = env.sim.drive_window_pa(task)
+    levels = {level: low + f * (upper - low) for level, f in LEVEL_FRACTION.items()}
+    return env, task, levels | {"set": env.sim.setpoints_pa[0]}
+
+
+@pytest.mark.parametrize("name", ["face_15m", "face_30m"])
+def test_the_drive_margin_is_the_least_share_of_capacity_left(name: str) -> None:
+    """Support 1's drive at the three levels, from the force model: on face_15m the roof
+    carries itself (p_min = 0) and the least pressure is the safest drive; on face_30m
+    (p_min = 0.021 MPa) the roof governs at "low" and the cylinder at "high", and the
+    setpoint is the safest of the three."""
+    from facesim.model import drive_margin, roof_pressure
+
+    env, task, levels = _first_drive(name)
+    sim = env.sim
+    model = sim.scenario.robots.tsr.model
+    stationary = sim.state.setting_pressure_pa[sim.layout.tsrs_of_section(0)[0]][1]
+    margins = {}
+    for level, pa in levels.items():
+        o = sim.predictor.advance_at(1, pa, stationary)
+        margins[level] = drive_margin(
+            model, 1, pa, sim.p_min_pa, o.force_peak_n, o.force_limit_n, o.friction_margin
+        )
+        roof = 1 - sim.p_min_pa / ((pa * model.S12 - model.m1 * 9.81) / model.S11)
+        shares = (roof, 1 - o.force_peak_n / o.force_limit_n, 1 - 1 / (1 + o.friction_margin))
+        assert margins[level] == pytest.approx(min(shares))
+    if name == "face_15m":
+        assert sim.p_min_pa == 0.0
+        assert margins["low"] > margins["set"] > margins["high"] > 0
+        assert margins["low"] == pytest.approx(0.821, abs=1e-3)
+    else:
+        assert margins["set"] > margins["low"] > margins["high"] > 0
+        roof_low = 1 - sim.p_min_pa / roof_pressure(model, 1, levels["low"])
+        assert margins["low"] == pytest.approx(roof_low)  # the roof governs at "low"
+    assert margins["set"] == pytest.approx(0.288, abs=1e-3)
+
+
+def test_a_low_pressure_shift_earns_the_drive_margin_on_a_self_carrying_roof() -> None:
+    """face_15m (p_min = 0): driving every part at "low" keeps the scheduler's advance
+    (a drive's duration does not depend on its pressure) and earns more drive margin."""
+    runs = {}
+    for level in ("set", "low"):
+        env = _env("face_15m", run__hours=2.0)
+        env.reset(seed=0)
+        margin = 0.0
+        while env.agents:
+            actions = scheduler_actions(env)
+            for agent, index in actions.items():
+                name = ACTIONS[index]
+                if name.endswith("_set") and f"{name[:-4]}_{level}" in ACTIONS:
+                    low = ACTIONS.index(f"{name[:-4]}_{level}")
+                    actions[agent] = low if low in env.offers[agent] else index
+            _, rewards, _, _, infos = env.step(actions)
+            terms = infos["cutter_0"]["reward_terms"]
+            margin += infos["cutter_0"]["reward_units"]["drive_margin"]
+            assert terms["drive_margin"] == pytest.approx(
+                0.01 * infos["cutter_0"]["reward_units"]["drive_margin"]
+            )
+        kpis = env.kpis()
+        assert margin == pytest.approx(kpis["drive_margin_mean"] * env.sim.totals.drives)
+        runs[level] = (kpis["advance_m"], kpis["drive_margin_mean"], margin)
+    assert runs["low"][0] == runs["set"][0] > 0
+    assert runs["set"][1] == pytest.approx(0.288, abs=1e-3)
+    assert runs["low"][1] > 0.75
+    assert runs["low"][2] > 2.5 * runs["set"][2]

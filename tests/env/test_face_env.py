@@ -32,14 +32,26 @@ def _run_scheduler(env: face_env.FaceParallelEnv, seed: int) -> int:
 
 
 @pytest.mark.parametrize(
-    ("name", "seed", "delays"),
-    [("face_15m", 3, False), ("face_30m", 7, True), ("face_40m", 11, False)],
+    ("name", "seed", "delays", "strategy"),
+    [
+        ("face_15m", 3, False, "paper"),
+        ("face_30m", 7, True, "paper"),
+        ("face_40m", 11, False, "paper"),
+        ("face_20m", 5, True, "pipelined"),
+        ("face_25m", 9, True, "bidirectional"),
+    ],
 )
-def test_scheduler_policy_gives_the_kpis_of_simulate(name: str, seed: int, delays: bool) -> None:
-    env = _env(name, run__hours=2.0, delays__enabled=delays)
+def test_scheduler_policy_gives_the_kpis_of_simulate(
+    name: str, seed: int, delays: bool, strategy: str
+) -> None:
+    """The scheduler as a policy: where the cutter may start a pass the other way (under
+    pipelined and bidirectional), it keeps to the strategy's way."""
+    env = _env(name, run__hours=2.0, delays__enabled=delays, strategy__name=strategy)
     steps = _run_scheduler(env, seed)
     got = env.kpis()
-    scenario = load_scenario(SCENARIOS / f"{name}.toml").with_overrides({"delays.enabled": delays})
+    scenario = load_scenario(SCENARIOS / f"{name}.toml").with_overrides(
+        {"delays.enabled": delays, "strategy.name": strategy}
+    )
     want = simulate(scenario, hours=2.0, seed=seed, fidelity="fast").kpis
     assert steps > 20
     assert got["advance_m"] == want["advance_m"] > 0

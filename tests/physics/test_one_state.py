@@ -1,9 +1,11 @@
 """One state for both fidelities: random mask-legal command sequences, run in lockstep.
 
 A command is mask-legal when its task is ready and every gate is met (what the env's
-masks offer). Each step starts a random subset of the legal commands in both
-fidelities, then moves both clocks to the next event, as an env step does. After every
-step both fidelities must offer the same commands, and agree on the face state.
+masks offer), including the cutter's other way to start a pass (a reverse pass or a
+flit, under ``pipelined`` and ``bidirectional``). Each step starts a random subset of
+the legal commands in both fidelities, then moves both clocks to the next event, as an
+env step does. After every step both fidelities must offer the same commands, and agree
+on the face state.
 """
 
 from __future__ import annotations
@@ -26,15 +28,30 @@ STEPS = 150
 EXAMPLES = int(os.environ.get("FACESIM_ONE_STATE_EXAMPLES", "200"))
 MAX_WAIT_S = 600.0  # the env's longest step while agents wait
 TOL_M = 1e-3
+#: The cutter's choice of a pass's way is the pipelined and bidirectional strategies';
+#: one group at a time (depth 1) keeps their groups from working side by side, which
+#: the physics does not yet follow (a push beside a driving group; see the README).
 _SCENARIOS = {
-    (name, delays): load_scenario(name).with_overrides({"delays.enabled": delays})
+    (name, delays, strategy): load_scenario(name).with_overrides(
+        {"delays.enabled": delays, "strategy.name": strategy, "strategy.pipeline_depth": 1}
+    )
     for name in ("face_15m", "face_40m")
     for delays in (False, True)
+    for strategy in ("paper", "pipelined", "bidirectional")
 }
 
 
 def _legal(sim: Simulation) -> list[Task]:
-    return [task for task in sim.ready_tasks() if sim.gate(task) is None]
+    legal = [task for task in sim.ready_tasks() if sim.gate(task) is None]
+    other = sim.pass_alternative()
+    if other is not None and sim.gate(other) is None:
+        legal.append(other)
+    return legal
+
+
+def _startable(sim: Simulation, task: Task) -> bool:
+    """Still ready: taking one way to start a pass drops the other's first task."""
+    return task in sim.ready_since or task == sim.pass_alternative()
 
 
 def _moving(sim: Simulation, kinds: tuple[TaskKind, ...]) -> set[int]:
@@ -75,19 +92,25 @@ def _assert_one_state(fast: Simulation, physics: Simulation, step: int) -> None:
         assert lines_p[s] - TOL_M <= pans[j] <= lines_p[near].max() + TOL_M, (where, j)
 
 
-def _lockstep(name: str, delays: bool, seed: int) -> None:
-    base = _SCENARIOS[name, delays]
+def _lockstep(name: str, delays: bool, strategy: str, seed: int) -> None:
+    base = _SCENARIOS[name, delays, strategy]
     fast_sc, physics_sc = configure(base, fidelity="fast"), configure(base, fidelity="physics")
     fast = Simulation(fast_sc, seed=seed, debug=True)
     executor = PhysicsExecutor(physics_sc, FaceLayout.from_scenario(physics_sc))
     physics = Simulation(physics_sc, executor, seed=seed, debug=True)
     rng = np.random.default_rng(seed)
+    patient = rng.random() < 0.5  # a patient cutter never flits: it waits to cut back
     horizon = 24 * 3600.0
     for step in range(STEPS):
         legal = _legal(fast)
         assert legal == _legal(physics), f"step {step}: the masks differ"
         share = rng.random()
         for task in [t for t in legal if rng.random() < share]:
+            if not _startable(fast, task):
+                assert not _startable(physics, task)
+                continue
+            if task.kind is TaskKind.FLIT and patient:
+                continue
             reason = fast.gate(task)  # an earlier command of the step may pre-empt it
             assert reason == physics.gate(task)
             if reason is None:
@@ -109,9 +132,10 @@ def _lockstep(name: str, delays: bool, seed: int) -> None:
 @given(
     name=st.sampled_from(["face_15m", "face_40m"]),
     delays=st.booleans(),
+    strategy=st.sampled_from(["paper", "pipelined", "bidirectional"]),
     seed=st.integers(0, 2**31 - 1),
 )
 def test_random_legal_commands_keep_both_fidelities_in_one_state(
-    name: str, delays: bool, seed: int
+    name: str, delays: bool, strategy: str, seed: int
 ) -> None:
-    _lockstep(name, delays, seed)
+    _lockstep(name, delays, strategy, seed)
