@@ -95,7 +95,10 @@ class Simulation:
             cylinder_factor=[1.0] * n_tsr,
             friction_factor=[1.0] * lay.n_sections,
             pan_joint_ok=[True] * lay.n_sections,
+            push_stroke_m=[self.predictor.push_stroke_m()] * lay.n_sections,
         )
+        #: Per section, how much of its current push pass a first half push has pushed.
+        self.pass_pushed_m = [0.0] * lay.n_sections
         # What the gates believe, per section; faults and their detection change these.
         self.setpoints_by_section = [(p12, p22)] * lay.n_sections
         self.stable_by_section = [self.stable_pa] * lay.n_sections
@@ -269,9 +272,12 @@ class Simulation:
         return self.actor_busy_until, self.actor_busy_s
 
     # -- gates --------------------------------------------------------------------
-    def gate(self, task: Task, setpoint_pa: float | None = None) -> str | None:
+    def gate(
+        self, task: Task, setpoint_pa: float | None = None, stroke_m: float | None = None
+    ) -> str | None:
         """Why ``task`` may not start now, or None when every gate is met. A drive is
-        gated at ``setpoint_pa`` (None: its section's setpoint)."""
+        gated at ``setpoint_pa`` (None: its section's setpoint), a push at ``stroke_m``
+        (None: the rest of its pass)."""
         if self.roster is not None and not self.roster.producing(self.t):
             return f"roster:{self.roster.window_at(self.t).category}"
         now = self.t + 1e-9
@@ -283,7 +289,7 @@ class Simulation:
         if kind is TaskKind.CUT:
             return self._gate_cut(task)
         if kind is TaskKind.PUSH:
-            return self._gate_sbend(task)
+            return self._gate_sbend(task, stroke_m)
         if kind is TaskKind.ADVANCE:
             return self._gate_advance(task, setpoint_pa)
         if kind is TaskKind.BOLT and not self._free_crews():
@@ -311,12 +317,18 @@ class Simulation:
             self._sbend_cache[step_m] = length
         return length
 
-    def _gate_sbend(self, task: Task) -> str | None:
+    def push_rest_m(self, section: int) -> float:
+        """What is left of ``section``'s current push pass, m: the whole pass, or its
+        second half after a half push."""
+        return self.predictor.push_stroke_m() - self.pass_pushed_m[section]
+
+    def _gate_sbend(self, task: Task, stroke_m: float | None = None) -> str | None:
         """The conveyor may advance a section only into cut ground, and the S-bend to each
         lower neighbour must fit on cut ground, or run out at a face end that is cut."""
         st = self.state
         s = task.section
-        new = st.conveyor_offset_m[s] + self.predictor.push_stroke_m(task)
+        stroke = self.push_rest_m(s) if stroke_m is None else stroke_m
+        new = st.conveyor_offset_m[s] + stroke
         if new > st.cut_depth_m[s] + 1e-9:
             return "uncut_ground"
         n = self.layout.n_sections
@@ -380,9 +392,13 @@ class Simulation:
         return None
 
     # -- running tasks ------------------------------------------------------------
-    def start(self, task: Task, setpoint_pa: float | None = None) -> None:
+    def start(
+        self, task: Task, setpoint_pa: float | None = None, stroke_m: float | None = None
+    ) -> None:
         """Start ``task`` now; a drive sets its moving part to ``setpoint_pa`` (None: its
-        section's setpoint). Raises ValueError if it is not ready or a gate is unmet."""
+        section's setpoint), a push moves its pans by ``stroke_m`` (None: the rest of its
+        pass; a half pass leaves the other half for later). Raises ValueError if it is
+        not ready or a gate is unmet."""
         if task not in self.ready_since:
             if task != self.pass_alternative():
                 raise ValueError(f"task {task.id} is not ready")
@@ -390,15 +406,20 @@ class Simulation:
             if reason is not None:
                 raise ValueError(f"task {task.id} refused: {reason}")
             self._switch_pass()
-        reason = self.gate(task, setpoint_pa)
+        reason = self.gate(task, setpoint_pa, stroke_m)
         if reason is not None:
             raise ValueError(f"task {task.id} refused: {reason}")
-        self.start_gated(task, setpoint_pa)
+        self.start_gated(task, setpoint_pa, stroke_m)
 
-    def start_gated(self, task: Task, setpoint_pa: float | None = None) -> None:
-        """Start ready ``task`` whose gates ``gate(task, setpoint_pa)`` has just found met,
-        at this instant and with nothing started since (a policy that gates every ready
-        task need not have them checked twice); ``start`` checks them itself."""
+    def start_gated(
+        self, task: Task, setpoint_pa: float | None = None, stroke_m: float | None = None
+    ) -> None:
+        """Start ready ``task`` whose gates ``gate(task, setpoint_pa, stroke_m)`` has just
+        found met, at this instant and with nothing started since (a policy that gates
+        every ready task need not have them checked twice); ``start`` checks them itself."""
+        if task.kind is TaskKind.PUSH:
+            rest = self.push_rest_m(task.section)
+            self.state.push_stroke_m[task.section] = rest if stroke_m is None else stroke_m
         if task.kind is TaskKind.ADVANCE:
             self._setpoint_of[task] = (
                 self.setpoints_by_section[task.section][task.support - 1]
@@ -411,6 +432,8 @@ class Simulation:
             outcome = self.subsystems.execute(task)
         else:
             outcome = self.executor.execute(task, self.state)
+        if task.kind is TaskKind.PUSH:
+            outcome = replace(outcome, stroke_m=self.state.push_stroke_m[task.section])
         crews = self._free_crews() if task.kind is TaskKind.BOLT else []  # only a bolt asks
         outcome, crews = self.subsystems.on_start(task, outcome, self.t, crews)
         robots = self._robots_of[task] = task.robots + crews
@@ -542,8 +565,6 @@ class Simulation:
         elif kind is TaskKind.PUSH:
             if outcome.stalled:
                 self._log_refusal(task, "push_stalled")
-            else:
-                st.conveyor_offset_m[task.section] += self.predictor.push_stroke_m(task)
         elif kind is TaskKind.ADVANCE:
             tsr = int(self.layout.tsrs_of_section(task.section)[task.tsr])
             st.support_x_m[tsr][task.support - 1] += self._web
@@ -658,12 +679,25 @@ class Simulation:
                         task.section
                     ]
                 return
+        if task.kind is TaskKind.PUSH and not self._pass_pushed(task, outcome):
+            self.retry(task)  # a half push: the rest of the pass is pushed later
+            return
         self.done.add(task)
         self._on_end(task, outcome)
         if task.kind not in SCHEDULED_KINDS:
             self._count_done(task)
         for succ in list(self.graph.successors[task]):
             self._maybe_ready(succ)
+
+    def _pass_pushed(self, task: Task, outcome: Outcome) -> bool:
+        """Move a section's conveyor line by a finished push; True when its pass is whole."""
+        s = task.section
+        self.state.conveyor_offset_m[s] += outcome.stroke_m
+        self.pass_pushed_m[s] += outcome.stroke_m
+        if self.push_rest_m(s) > 1e-9:
+            return False
+        self.pass_pushed_m[s] = 0.0
+        return True
 
     def _add_drive_margin(self, task: Task, setpoint_pa: float, outcome: Outcome) -> None:
         """Fold a finished drive's safety margin (``model.drive_margin``) into the totals."""

@@ -28,6 +28,7 @@ from facesim.env.commands import (
     AGENT_ACTIONS,
     LEVEL_FRACTION,
     LEVELS,
+    PUSH_HALF,
     SET_LEVEL,
     WAIT,
     action_of,
@@ -62,6 +63,8 @@ REWARD_UNITS = (
 #: The gates a drive's setting pressure decides; a drive held by another is held at
 #: every level.
 PRESSURE_GATES = frozenset({"pressure_window", "stationary_friction_margin", "cylinder_limit"})
+#: The gates a push's stroke decides: a half push may fit where the whole pass does not.
+STROKE_GATES = frozenset({"sbend_articulation", "uncut_ground"})
 
 
 def agent_names(robots: list[str]) -> dict[str, str]:
@@ -170,7 +173,8 @@ class FaceParallelEnv(ParallelEnv):
         self._ready: list[tuple[Task, str | None]] = []
         #: Per agent, its legal commands now: action index -> task, in priority order.
         self.offers: dict[str, dict[int, Task]] = {}
-        #: The setting pressure (Pa) of each offered drive action; None is the setpoint.
+        #: The parameter of each offered action: a drive's setting pressure (Pa; None is
+        #: the setpoint) or a push's stroke (m; None is the rest of its pass).
         self._setpoints: dict[tuple[str, int], float | None] = {}
         #: The cutter's offer of the other way to start the next pass (agent, action, task).
         self._alternative: tuple[str, int, Task] | None = None
@@ -341,11 +345,18 @@ class FaceParallelEnv(ParallelEnv):
         for task, reason in self._ready:
             if self._agent_of_task(task) != agent:
                 continue
+            if index == PUSH_HALF and task.kind is TaskKind.PUSH:
+                if self.sim.pass_pushed_m[task.section] > 0.0:
+                    return "pass_already_halved"
+                return self.sim.gate(task, stroke_m=self._half_pass_m()) or "unknown"
             if action_of(task, SET_LEVEL if level is None else level) == index:
                 if level is not None and level != SET_LEVEL and reason in PRESSURE_GATES:
                     reason = self.sim.gate(task, self._level_pa(task, level))
                 return reason or "unknown"
         return f"no_ready_task:{ACTIONS[index]}"
+
+    def _half_pass_m(self) -> float:
+        return self.sim.predictor.push_stroke_m() / 2
 
     def _level_pa(self, task: Task, level: int) -> float:
         """The setting pressure of a drive at a "low" or "high" level of its window."""
@@ -367,14 +378,15 @@ class FaceParallelEnv(ParallelEnv):
         for task, offered in self._ready:
             if task not in sim.ready_since:
                 continue  # the first task of the pass's way the cutter did not take
-            agent, setpoint = chosen.get(task, ("", None))
-            reason = sim.gate(task, setpoint) if started or setpoint is not None else offered
+            agent, value = chosen.get(task, ("", None))
+            param = {"stroke_m" if task.kind is TaskKind.PUSH else "setpoint_pa": value}
+            reason = sim.gate(task, **param) if started or value is not None else offered
             if reason is not None:
                 sim.note_blocked(task, reason)
                 if agent:
                     preempted[agent] = reason
             elif agent:
-                sim.start_gated(task, setpoint)  # gated just now, at this instant
+                sim.start_gated(task, **param)  # gated just now, at this instant
                 started = True
         return preempted
 
@@ -414,7 +426,17 @@ class FaceParallelEnv(ParallelEnv):
         masks = self._masks
         np.copyto(masks, self._wait_only)
         for task, reason in ready:
-            if task.kind is not TaskKind.ADVANCE:
+            if task.kind is TaskKind.PUSH:
+                legal = [] if reason is not None else [(action_of(task), None)]
+                if (reason is None or reason in STROKE_GATES) and not sim.pass_pushed_m[
+                    task.section
+                ]:
+                    half = self._half_pass_m()
+                    if gate(task, stroke_m=half) is None:
+                        legal.append((PUSH_HALF, half))
+                if not legal:
+                    continue
+            elif task.kind is not TaskKind.ADVANCE:
                 if reason is not None:
                     continue
                 legal = [(action_of(task), None)]
@@ -537,7 +559,8 @@ class FaceParallelEnv(ParallelEnv):
 
 def scheduler_actions(env: Any) -> dict[str, int]:
     """The built-in scheduler as env actions: every live agent takes its first legal
-    command at the section's setpoint (drives at the "set" level).
+    command at the section's setpoint (drives at the "set" level), pushes whole passes
+    and starts every pass the strategy's way.
 
     scheduler_policy starts every ready task whose gates are met, in priority order;
     the env applies commands in that same order and re-checks each gate as it goes, so
@@ -550,7 +573,9 @@ def scheduler_actions(env: Any) -> dict[str, int]:
             (
                 i
                 for i, task in face.offers[a].items()
-                if level_of(i) in (None, SET_LEVEL) and (other is None or task != other[2])
+                if level_of(i) in (None, SET_LEVEL)
+                and i != PUSH_HALF
+                and (other is None or task != other[2])
             ),
             WAIT,
         )

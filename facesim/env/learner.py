@@ -2,7 +2,7 @@
 cross-entropy method (CEM), in numpy only.
 
 Every agent shares one policy (the observation layout is the same for all): the logits
-of the 19 actions are a linear function of the agent's observation, scaled to its
+of the env's actions are a linear function of the agent's observation, scaled to its
 bounds; illegal actions are masked out and the agent takes the best legal one. CEM
 samples weight matrices around a mean, scores each by its mean team reward over the
 training seeds, and moves the mean to the best few. It needs no gradients and no

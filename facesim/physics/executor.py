@@ -124,7 +124,7 @@ class PhysicsExecutor:
             return self.fast.push_outcome(task, state)
         command = PushConveyor(
             self.layout.tsrs_of_section(task.section),
-            self.fast.push_stroke_m(task),
+            state.push_stroke_m[task.section],
             from_offset_m=state.conveyor_offset_m[task.section],
         )
         result = self._run(task, command)

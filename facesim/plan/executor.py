@@ -27,6 +27,7 @@ class Outcome:
     resist, minus one (< 0 means they slide). ``stalled``/``slipped`` come from physics,
     and so does ``articulation_rad``, a push's largest pan-joint angle (0 in ``fast``).
     ``clearance_s`` is the part of a cut's duration spent waiting on coal clearance.
+    ``stroke_m`` is how far a push moved its pans (0 for other tasks).
     """
 
     duration_s: float
@@ -37,6 +38,7 @@ class Outcome:
     slipped: bool = False
     articulation_rad: float = 0.0
     clearance_s: float = 0.0
+    stroke_m: float = 0.0  # a push's stroke (the simulation sets it)
 
 
 class Executor(Protocol):
@@ -64,6 +66,7 @@ class FaceState:
     cylinder_factor: list[float]  # [tsr]: fraction of the moving cylinders' force left
     friction_factor: list[float]  # [section]: floor and roof friction against the dry value
     pan_joint_ok: list[bool]  # [section]: False while a pan joint there is broken
+    push_stroke_m: list[float]  # [section]: the stroke of its running or next push
 
 
 class FastExecutor:
@@ -155,15 +158,15 @@ class FastExecutor:
                 stalled=True,
             )
         return Outcome(
-            self.push_stroke_m(task) / conv.push_speed_m_per_s,
+            state.push_stroke_m[task.section] / conv.push_speed_m_per_s,
             force,
             conv.push_force_n,
             holding / force - 1.0,
         )
 
-    def push_stroke_m(self, task: Task) -> float:
-        """Stroke of ``task``'s push pass: the web, or web / partial_pushes (every pass of
-        a section is the same length)."""
+    def push_stroke_m(self) -> float:
+        """Stroke of a whole push pass: the web, or web / partial_pushes (every pass of a
+        section is the same length; a policy may push a pass in two halves)."""
         return self.scenario.face.web_depth_m / max(1, self.scenario.strategy.partial_pushes)
 
     def pull_outcome(self, friction_factor: float = 1.0) -> Outcome:

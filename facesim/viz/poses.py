@@ -181,7 +181,7 @@ def face_poses(
         ends = np.array([r.end_s for r in cuts if r.task.section == s])
         cut_depth[:, s] = web * np.searchsorted(np.sort(ends), t_s, side="right")
         pushes = [
-            (r.start_s, r.start_s + _move_time_s(r, scenario), _push_step_m(r, scenario))
+            (r.start_s, r.start_s + _move_time_s(r, scenario), _push_step_m(r))
             for r in by_time
             if r.task.kind is TaskKind.PUSH and r.task.section == s
         ]
@@ -264,11 +264,10 @@ def _crews(
     return section, state
 
 
-def _push_step_m(record: TaskRecord, scenario: Scenario) -> float:
-    """How far a push record moved its section's conveyor: one pass, or 0 when it stalled."""
-    if record.outcome.stalled:
-        return 0.0
-    return scenario.face.web_depth_m / max(1, scenario.strategy.partial_pushes)
+def _push_step_m(record: TaskRecord) -> float:
+    """How far a push record moved its section's conveyor: its stroke (a pass or half a
+    pass), or 0 when it stalled."""
+    return 0.0 if record.outcome.stalled else record.outcome.stroke_m
 
 
 def _cutter_xy(

@@ -12,7 +12,7 @@ import pytest
 import facesim.env as face_env
 from facesim.env import ACTIONS, WAIT, scheduler_actions
 from facesim.env.commands import LEVEL_FRACTION
-from facesim.plan.tasks import TaskKind
+from facesim.plan.tasks import Task, TaskKind
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 
@@ -372,3 +372,68 @@ def test_a_low_pressure_shift_earns_the_drive_margin_on_a_self_carrying_roof() -
     assert runs["set"][1] == pytest.approx(0.288, abs=1e-3)
     assert runs["low"][1] > 0.75
     assert runs["low"][2] > 2.5 * runs["set"][2]
+
+
+def _step_until(env: face_env.FaceParallelEnv, done: Any, held: dict[str, int]) -> None:
+    """Step the scheduler, with the agents in ``held`` waiting, until ``done()``."""
+    while env.agents and not done():
+        env.step(scheduler_actions(env) | held)
+
+
+@pytest.mark.parametrize("fidelity", ["fast", "physics"])
+def test_a_half_push_leaves_half_a_web_and_the_rest_follows(fidelity: str) -> None:
+    from facesim.env.commands import PUSH_HALF
+
+    env = face_env.parallel_env(
+        scenario=SCENARIOS / "face_15m.toml", run__fidelity=fidelity, run__hours=1.0
+    )
+    env.reset(seed=0)
+    sim, push = env.sim, ACTIONS.index("push")
+    web = sim.scenario.face.web_depth_m
+    _step_until(env, lambda: PUSH_HALF in env.offers["group_0"], {})
+    task = env.offers["group_0"][PUSH_HALF]
+    assert env.offers["group_0"][push] == task
+    _, _, _, _, infos = env.step(scheduler_actions(env) | {"group_0": PUSH_HALF})
+    assert not infos["group_0"]["invalid_action"]
+    _step_until(env, lambda: any(r.task == task for r in sim.records), {"group_0": WAIT})
+    pans = np.asarray(sim.layout.tsrs_of_section(0))
+    assert sim.state.conveyor_offset_m[0] == pytest.approx(web / 2)
+    assert task in sim.ready_since and task not in sim.done
+    assert sim.gate(Task(0, TaskKind.ADVANCE, 0, tsr=0, support=1)) == "conveyor_not_pushed"
+    assert set(env.offers["group_0"]) == {push}  # the rest of the pass, and only that
+    _, _, _, _, infos = env.step({"group_0": PUSH_HALF})
+    assert infos["group_0"]["invalid_reason"] == "pass_already_halved"
+    if fidelity == "physics":
+        world = sim.executor.world
+        assert world.push_pan_offsets_m()[pans] == pytest.approx(web / 2, abs=1e-3)
+    env.step(scheduler_actions(env) | {"group_0": push})
+    _step_until(env, lambda: task in sim.done, {"group_0": WAIT})
+    assert sim.state.conveyor_offset_m[0] == pytest.approx(web)
+    strokes = [r.outcome.stroke_m for r in sim.records if r.task == task]
+    assert strokes == pytest.approx([web / 2, web / 2])
+    if fidelity == "physics":
+        assert world.push_pan_offsets_m()[pans] == pytest.approx(web, abs=1e-3)
+    assert any(ACTIONS[i].startswith("advance") for i in env.offers["group_0"])
+
+
+def test_half_pushes_where_the_s_bend_refuses_a_whole_pass_raise_the_advance() -> None:
+    """face_30m, pipelined, seed 0, 8 h: pushing half a pass wherever the S-bend refuses
+    the whole one lets the groups follow the cutter sooner (measured 11.6 -> 15.7 m)."""
+    from facesim.env.commands import PUSH_HALF
+
+    push = ACTIONS.index("push")
+    advance = {}
+    for use in (False, True):
+        env = _env("face_30m", strategy__name="pipelined")
+        env.reset(seed=0)
+        halves = 0
+        while env.agents:
+            actions = scheduler_actions(env)
+            for agent in env.agents:
+                if use and PUSH_HALF in env.offers[agent] and push not in env.offers[agent]:
+                    actions[agent] = PUSH_HALF
+                    halves += 1
+            env.step(actions)
+        advance[use] = env.kpis()["advance_m"]
+        assert (halves > 20) == use
+    assert advance[True] > 1.3 * advance[False] > 10.0

@@ -241,4 +241,4 @@ def test_every_reward_term_is_registered() -> None:
     for term, unit in zip(REWARD_TERMS, face_env.REWARD_UNITS, strict=True):
         entry = registry.lookup(f"reward_{term}")
         assert entry.kind == "term"
-        assert unit.endswith({"m": "_m", "m²·h": "_m2h", "": "s"}[entry.unit])
+        assert unit.endswith({"m": "_m", "m²·h": "_m2h", "": "s", "1": "_margin"}[entry.unit])

@@ -27,6 +27,7 @@ def _state(n_tsrs: int, stable_pa: float) -> FaceState:
         cylinder_factor=[1.0] * n_tsrs,
         friction_factor=[1.0] * (n_tsrs // 2),
         pan_joint_ok=[True] * (n_tsrs // 2),
+        push_stroke_m=[0.8] * (n_tsrs // 2),
     )
 
 

@@ -2,10 +2,10 @@
 
 A command is mask-legal when its task is ready and every gate is met (what the env's
 masks offer), including the cutter's other way to start a pass (a reverse pass or a
-flit, under ``pipelined`` and ``bidirectional``). Each step starts a random subset of
-the legal commands in both fidelities, then moves both clocks to the next event, as an
-env step does. After every step both fidelities must offer the same commands, and agree
-on the face state.
+flit, under ``pipelined`` and ``bidirectional``) and a push of half a pass. Each step
+starts a random subset of the legal commands in both fidelities, then moves both
+clocks to the next event, as an env step does. After every step both fidelities must
+offer the same commands, and agree on the face state.
 """
 
 from __future__ import annotations
@@ -41,11 +41,19 @@ _SCENARIOS = {
 }
 
 
-def _legal(sim: Simulation) -> list[Task]:
-    legal = [task for task in sim.ready_tasks() if sim.gate(task) is None]
+def _legal(sim: Simulation) -> list[tuple[Task, float | None]]:
+    """The legal commands: (task, a push's stroke, None for the rest of its pass)."""
+    legal: list[tuple[Task, float | None]] = []
+    for task in sim.ready_tasks():
+        if sim.gate(task) is None:
+            legal.append((task, None))
+        if task.kind is TaskKind.PUSH and not sim.pass_pushed_m[task.section]:
+            half = sim.predictor.push_stroke_m() / 2
+            if sim.gate(task, stroke_m=half) is None:
+                legal.append((task, half))
     other = sim.pass_alternative()
     if other is not None and sim.gate(other) is None:
-        legal.append(other)
+        legal.append((other, None))
     return legal
 
 
@@ -105,17 +113,18 @@ def _lockstep(name: str, delays: bool, strategy: str, seed: int) -> None:
         legal = _legal(fast)
         assert legal == _legal(physics), f"step {step}: the masks differ"
         share = rng.random()
-        for task in [t for t in legal if rng.random() < share]:
+        for task, stroke in [c for c in legal if rng.random() < share]:
             if not _startable(fast, task):
                 assert not _startable(physics, task)
                 continue
             if task.kind is TaskKind.FLIT and patient:
                 continue
-            reason = fast.gate(task)  # an earlier command of the step may pre-empt it
-            assert reason == physics.gate(task)
+            # An earlier command of the step may pre-empt it (the same push's other size).
+            reason = fast.gate(task, stroke_m=stroke)
+            assert reason == physics.gate(task, stroke_m=stroke)
             if reason is None:
-                fast.start(task)
-                physics.start(task)
+                fast.start(task, stroke_m=stroke)
+                physics.start(task, stroke_m=stroke)
         until = min(horizon, fast.t + MAX_WAIT_S)
         fast.advance(until)
         physics.advance(until)
