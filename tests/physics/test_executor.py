@@ -71,10 +71,14 @@ def test_pull_and_timed_tasks(executors) -> None:
     assert got.force_peak_n == pytest.approx(want.force_peak_n, rel=1e-3)
     assert got.force_limit_n == want.force_limit_n
     assert got.friction_margin == pytest.approx(want.friction_margin, rel=1e-2)
+    last = physics.layout.n_sections - 1
     for kind in (TaskKind.CUT, TaskKind.BOLT, TaskKind.FLIT):
-        task = Task(0, kind, 2 if kind is TaskKind.CUT else -1)
+        task = Task(0, kind, last if kind is TaskKind.CUT else -1)
         assert physics.execute(task, state).duration_s == fast.execute(task, state).duration_s
-    assert physics.world.cutter_y_m == 0.0  # the flit took it back to the left end
+    assert physics.world.cutter_y_m == 0.0  # the flit took it from the right end to the left
+    flit = Task(1, TaskKind.FLIT)  # and from the left end, a flit runs to the right end
+    assert physics.execute(flit, state).duration_s == fast.execute(flit, state).duration_s
+    assert physics.world.cutter_y_m == pytest.approx(physics.layout.face_length_m)
 
 
 @pytest.mark.parametrize("name", ["face_15m", "face_30m"])
