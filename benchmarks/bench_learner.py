@@ -3,8 +3,9 @@
 Run: ``python benchmarks/bench_learner.py``. On each face, a linear masked policy is
 trained by the cross-entropy method (facesim.env.learner) on the env under the
 ``pipelined`` strategy (its graph lets two groups work at once; whether a group starts
-or holds, which TSR drives next and at which pressure are the agents' choices), with
-random delays on. It is then scored on 10 held-out seeds against a random legal
+or holds, which TSR drives next and at which pressure, whole or half pushes, the way
+the cutter starts each pass and which bolting crew bolts are the agents' choices),
+with random delays on. It is then scored on 10 held-out seeds against a random legal
 policy in the same env and against the ``paper`` and ``pipelined`` schedulers (the
 env's scheduler_actions, which give exactly ``facesim run``'s KPIs). The full budget
 stays under 10 minutes on 2 cores.

@@ -262,7 +262,8 @@ class Simulation:
             if self.gate(task) is None:
                 self.start(task)
 
-    def _free_crews(self) -> list[str]:
+    def free_crews(self) -> list[str]:
+        """The bolting crews free now."""
         return [c for c in self.subsystems.crews if self.actor_busy_until[c] <= self.t + 1e-9]
 
     def _busy_tables(self, robot: str) -> tuple[dict[str, float], dict[str, float]]:
@@ -273,11 +274,15 @@ class Simulation:
 
     # -- gates --------------------------------------------------------------------
     def gate(
-        self, task: Task, setpoint_pa: float | None = None, stroke_m: float | None = None
+        self,
+        task: Task,
+        setpoint_pa: float | None = None,
+        stroke_m: float | None = None,
+        crew: str | None = None,
     ) -> str | None:
         """Why ``task`` may not start now, or None when every gate is met. A drive is
         gated at ``setpoint_pa`` (None: its section's setpoint), a push at ``stroke_m``
-        (None: the rest of its pass)."""
+        (None: the rest of its pass), a bolt with ``crew`` (None: the nearest free one)."""
         if self.roster is not None and not self.roster.producing(self.t):
             return f"roster:{self.roster.window_at(self.t).category}"
         now = self.t + 1e-9
@@ -292,8 +297,12 @@ class Simulation:
             return self._gate_sbend(task, stroke_m)
         if kind is TaskKind.ADVANCE:
             return self._gate_advance(task, setpoint_pa)
-        if kind is TaskKind.BOLT and not self._free_crews():
-            return "busy:bolting_crew"
+        if kind is TaskKind.BOLT:
+            free = self.free_crews()
+            if not free:
+                return "busy:bolting_crew"
+            if crew is not None and crew not in free:
+                return f"busy:{crew}"
         if kind is TaskKind.PULL and self.predictor.pull_outcome(
             self.believed_friction[task.section]
         ).friction_margin < (MIN_FRICTION_MARGIN):
@@ -393,12 +402,17 @@ class Simulation:
 
     # -- running tasks ------------------------------------------------------------
     def start(
-        self, task: Task, setpoint_pa: float | None = None, stroke_m: float | None = None
+        self,
+        task: Task,
+        setpoint_pa: float | None = None,
+        stroke_m: float | None = None,
+        crew: str | None = None,
     ) -> None:
         """Start ``task`` now; a drive sets its moving part to ``setpoint_pa`` (None: its
         section's setpoint), a push moves its pans by ``stroke_m`` (None: the rest of its
-        pass; a half pass leaves the other half for later). Raises ValueError if it is
-        not ready or a gate is unmet."""
+        pass; a half pass leaves the other half for later), a bolt takes ``crew`` (None:
+        the nearest free crew). Raises ValueError if it is not ready or a gate is
+        unmet."""
         if task not in self.ready_since:
             if task != self.pass_alternative():
                 raise ValueError(f"task {task.id} is not ready")
@@ -406,16 +420,20 @@ class Simulation:
             if reason is not None:
                 raise ValueError(f"task {task.id} refused: {reason}")
             self._switch_pass()
-        reason = self.gate(task, setpoint_pa, stroke_m)
+        reason = self.gate(task, setpoint_pa, stroke_m, crew)
         if reason is not None:
             raise ValueError(f"task {task.id} refused: {reason}")
-        self.start_gated(task, setpoint_pa, stroke_m)
+        self.start_gated(task, setpoint_pa, stroke_m, crew)
 
     def start_gated(
-        self, task: Task, setpoint_pa: float | None = None, stroke_m: float | None = None
+        self,
+        task: Task,
+        setpoint_pa: float | None = None,
+        stroke_m: float | None = None,
+        crew: str | None = None,
     ) -> None:
-        """Start ready ``task`` whose gates ``gate(task, setpoint_pa, stroke_m)`` has just
-        found met, at this instant and with nothing started since (a policy that gates
+        """Start ready ``task`` whose gates ``gate(task, setpoint_pa, stroke_m, crew)`` has
+        just found met, at this instant and with nothing started since (a policy that gates
         every ready task need not have them checked twice); ``start`` checks them itself."""
         if task.kind is TaskKind.PUSH:
             rest = self.push_rest_m(task.section)
@@ -434,7 +452,9 @@ class Simulation:
             outcome = self.executor.execute(task, self.state)
         if task.kind is TaskKind.PUSH:
             outcome = replace(outcome, stroke_m=self.state.push_stroke_m[task.section])
-        crews = self._free_crews() if task.kind is TaskKind.BOLT else []  # only a bolt asks
+        crews: list[str] = []  # only a bolt asks for a crew
+        if task.kind is TaskKind.BOLT:
+            crews = self.free_crews() if crew is None else [crew]
         outcome, crews = self.subsystems.on_start(task, outcome, self.t, crews)
         robots = self._robots_of[task] = task.robots + crews
         windows = self._draw_delays(task, outcome.duration_s)

@@ -3,7 +3,8 @@
 Each agent is one robot. An action names a command of DESIGN.md's vocabulary; it
 starts the agent's ready task of that kind. A drive (advance TSR t, support p) comes at
 three setting-pressure levels of its moving part's window; a push pushes the rest of
-its pass, or half of it. The mask says which are legal now.
+its pass, or half of it; a bolt takes the nearest free bolting crew, or the farthest.
+The mask says which are legal now.
 """
 
 from __future__ import annotations
@@ -26,18 +27,21 @@ ACTIONS: tuple[str, ...] = (
     *(f"advance_tsr{t}_support{p}_{level}" for t in (0, 1) for p in (1, 2) for level in LEVELS),
     "pull",
     "bolt",
+    "bolt_far",
     "end_support",
 )
 WAIT = 0
 #: Push half of a section's push pass; the other half is a later ``push``.
 PUSH_HALF = ACTIONS.index("push_half")
+#: Bolt with the free bolting crew farthest from the platform (``bolt``: the nearest).
+BOLT_FAR = ACTIONS.index("bolt_far")
 FIRST_DRIVE = ACTIONS.index("advance_tsr0_support1_low")
 
 #: The actions each kind of agent may ever take (besides wait).
 AGENT_ACTIONS: dict[str, frozenset[int]] = {
     "cutter": frozenset({ACTIONS.index("cut"), ACTIONS.index("flit")}),
     "group": frozenset({ACTIONS.index("push"), PUSH_HALF, *range(FIRST_DRIVE, FIRST_DRIVE + 12)}),
-    "platform": frozenset({ACTIONS.index("pull"), ACTIONS.index("bolt")}),
+    "platform": frozenset({ACTIONS.index("pull"), ACTIONS.index("bolt"), BOLT_FAR}),
     "end_support": frozenset({ACTIONS.index("end_support")}),
 }
 

@@ -26,6 +26,7 @@ from facesim.api import configure, make_simulation
 from facesim.env.commands import (
     ACTIONS,
     AGENT_ACTIONS,
+    BOLT_FAR,
     LEVEL_FRACTION,
     LEVELS,
     PUSH_HALF,
@@ -65,6 +66,8 @@ REWARD_UNITS = (
 PRESSURE_GATES = frozenset({"pressure_window", "stationary_friction_margin", "cylinder_limit"})
 #: The gates a push's stroke decides: a half push may fit where the whole pass does not.
 STROKE_GATES = frozenset({"sbend_articulation", "uncut_ground"})
+#: The keyword of Simulation.gate/start that takes a command's parameter, by task kind.
+_PARAMETER = {TaskKind.PUSH: "stroke_m", TaskKind.BOLT: "crew"}
 
 
 def agent_names(robots: list[str]) -> dict[str, str]:
@@ -174,8 +177,9 @@ class FaceParallelEnv(ParallelEnv):
         #: Per agent, its legal commands now: action index -> task, in priority order.
         self.offers: dict[str, dict[int, Task]] = {}
         #: The parameter of each offered action: a drive's setting pressure (Pa; None is
-        #: the setpoint) or a push's stroke (m; None is the rest of its pass).
-        self._setpoints: dict[tuple[str, int], float | None] = {}
+        #: the setpoint), a push's stroke (m; None is the rest of its pass) or a bolt's
+        #: crew (None: the nearest free one).
+        self._setpoints: dict[tuple[str, int], float | str | None] = {}
         #: The cutter's offer of the other way to start the next pass (agent, action, task).
         self._alternative: tuple[str, int, Task] | None = None
         self._masks = np.zeros((len(self.possible_agents), n_actions), np.int8)
@@ -266,7 +270,7 @@ class FaceParallelEnv(ParallelEnv):
         if not self._agent_set.issuperset(actions):  # live agents are all of them
             unknown = set(actions) - self._agent_set
             raise ValueError(f"actions: expected live agents, got {sorted(unknown)}")
-        chosen: dict[Task, tuple[str, float | None]] = {}
+        chosen: dict[Task, tuple[str, float | str | None]] = {}
         invalid: dict[str, str] = {}
         for agent, action in actions.items():
             index = int(action)
@@ -345,6 +349,8 @@ class FaceParallelEnv(ParallelEnv):
         for task, reason in self._ready:
             if self._agent_of_task(task) != agent:
                 continue
+            if index == BOLT_FAR and task.kind is TaskKind.BOLT:
+                return reason or "no_farther_free_crew"
             if index == PUSH_HALF and task.kind is TaskKind.PUSH:
                 if self.sim.pass_pushed_m[task.section] > 0.0:
                     return "pass_already_halved"
@@ -354,6 +360,17 @@ class FaceParallelEnv(ParallelEnv):
                     reason = self.sim.gate(task, self._level_pa(task, level))
                 return reason or "unknown"
         return f"no_ready_task:{ACTIONS[index]}"
+
+    def _farther_crew(self, task: Task) -> str | None:
+        """The free bolting crew farthest from ``task``'s platform, where it is farther
+        than the nearest free one (which ``bolt`` takes), else None."""
+        free = self.sim.free_crews()
+        if len(free) < 2:
+            return None
+        at = self.sim.subsystems.crew_section
+        far = max(free, key=lambda c: abs(at[c] - task.section))
+        near = min(free, key=lambda c: abs(at[c] - task.section))
+        return far if abs(at[far] - task.section) > abs(at[near] - task.section) else None
 
     def _half_pass_m(self) -> float:
         return self.sim.predictor.push_stroke_m() / 2
@@ -366,7 +383,7 @@ class FaceParallelEnv(ParallelEnv):
     def _agent_of_task(self, task: Task) -> str:
         return self.agent_of_robot[agent_of(task)]
 
-    def _apply(self, chosen: dict[Task, tuple[str, float | None]]) -> dict[str, str]:
+    def _apply(self, chosen: dict[Task, tuple[str, float | str | None]]) -> dict[str, str]:
         """Start the chosen tasks and note the held ones, in the scheduler's priority
         order, so that the scheduler's choices reproduce scheduler_policy exactly."""
         sim = self.sim
@@ -379,7 +396,7 @@ class FaceParallelEnv(ParallelEnv):
             if task not in sim.ready_since:
                 continue  # the first task of the pass's way the cutter did not take
             agent, value = chosen.get(task, ("", None))
-            param = {"stroke_m" if task.kind is TaskKind.PUSH else "setpoint_pa": value}
+            param = {_PARAMETER.get(task.kind, "setpoint_pa"): value}
             reason = sim.gate(task, **param) if started or value is not None else offered
             if reason is not None:
                 sim.note_blocked(task, reason)
@@ -436,6 +453,13 @@ class FaceParallelEnv(ParallelEnv):
                         legal.append((PUSH_HALF, half))
                 if not legal:
                     continue
+            elif task.kind is TaskKind.BOLT:
+                if reason is not None:
+                    continue
+                legal = [(action_of(task), None)]
+                far = self._farther_crew(task)
+                if far is not None:
+                    legal.append((BOLT_FAR, far))
             elif task.kind is not TaskKind.ADVANCE:
                 if reason is not None:
                     continue
@@ -559,8 +583,8 @@ class FaceParallelEnv(ParallelEnv):
 
 def scheduler_actions(env: Any) -> dict[str, int]:
     """The built-in scheduler as env actions: every live agent takes its first legal
-    command at the section's setpoint (drives at the "set" level), pushes whole passes
-    and starts every pass the strategy's way.
+    command at the section's setpoint (drives at the "set" level), pushes whole passes,
+    bolts with the nearest free crew and starts every pass the strategy's way.
 
     scheduler_policy starts every ready task whose gates are met, in priority order;
     the env applies commands in that same order and re-checks each gate as it goes, so
@@ -574,7 +598,7 @@ def scheduler_actions(env: Any) -> dict[str, int]:
                 i
                 for i, task in face.offers[a].items()
                 if level_of(i) in (None, SET_LEVEL)
-                and i != PUSH_HALF
+                and i not in (PUSH_HALF, BOLT_FAR)
                 and (other is None or task != other[2])
             ),
             WAIT,

@@ -437,3 +437,36 @@ def test_half_pushes_where_the_s_bend_refuses_a_whole_pass_raise_the_advance() -
         advance[use] = env.kpis()["advance_m"]
         assert (halves > 20) == use
     assert advance[True] > 1.3 * advance[False] > 10.0
+
+
+def test_a_platform_chooses_which_bolting_crew_bolts() -> None:
+    """``bolt`` takes the nearest free crew (the scheduler's), ``bolt_far`` the farthest;
+    the crew walks ``crew_travel_s`` per platform first."""
+    from facesim.env.commands import BOLT_FAR
+
+    env = _env("face_15m", run__hours=4.0, delays__enabled=False)
+    env.reset(seed=0)
+    sim = env.sim
+    _step_until(env, lambda: any(BOLT_FAR in env.offers[a] for a in env.agents), {})
+    agent = next(a for a in env.agents if BOLT_FAR in env.offers[a])
+    task = env.offers[agent][BOLT_FAR]
+    at = dict(sim.subsystems.crew_section)
+    free = sim.free_crews()
+    assert len(free) >= 2
+    far = max(free, key=lambda c: abs(at[c] - task.section))
+    near = min(free, key=lambda c: abs(at[c] - task.section))
+    assert abs(at[far] - task.section) > abs(at[near] - task.section)
+    t0 = sim.t
+    _, _, _, _, infos = env.step(scheduler_actions(env) | {agent: BOLT_FAR})
+    assert not infos[agent]["invalid_action"]
+    _step_until(env, lambda: any(r.task == task for r in sim.records), {})
+    record = next(r for r in sim.records if r.task == task)
+    assert record.robots == (*task.robots, far)
+    walk = abs(at[far] - task.section) * sim.scenario.robots.platform.crew_travel_s
+    assert record.start_s == t0
+    assert record.end_s - record.start_s == pytest.approx(sim.predictor.bolt_duration_s() + walk)
+    assert sim.subsystems.crew_section[far] == task.section
+    while env.agents:
+        _, _, _, _, infos = env.step(scheduler_actions(env))
+        assert not any(i["invalid_action"] for i in infos.values())
+    assert env.kpis()["advance_m"] > 5.0
