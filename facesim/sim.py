@@ -416,10 +416,8 @@ class Simulation:
         if task not in self.ready_since:
             if task != self.pass_alternative():
                 raise ValueError(f"task {task.id} is not ready")
-            reason = self.gate(task)
-            if reason is not None:
-                raise ValueError(f"task {task.id} refused: {reason}")
-            self._switch_pass()
+            if self.gate(task) is None:  # else the check below refuses it
+                self._switch_pass()
         reason = self.gate(task, setpoint_pa, stroke_m, crew)
         if reason is not None:
             raise ValueError(f"task {task.id} refused: {reason}")

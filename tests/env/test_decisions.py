@@ -95,7 +95,7 @@ def test_a_scheduler_shift_offers_choices_on_most_steps(name: str) -> None:
         observations, *_ = env.step(scheduler_actions(env))
         steps += 1
     assert steps > 300
-    assert choices / steps >= 0.5
+    assert choices / steps >= 0.75  # measured 0.796 (15 m) and 0.785 (40 m)
 
 
 def test_a_robots_waits_never_overlap_its_own_work() -> None:

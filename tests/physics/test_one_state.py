@@ -30,7 +30,7 @@ MAX_WAIT_S = 600.0  # the env's longest step while agents wait
 TOL_M = 1e-3
 #: The cutter's choice of a pass's way is the pipelined and bidirectional strategies';
 #: one group at a time (depth 1) keeps their groups from working side by side, which
-#: the physics does not yet follow (a push beside a driving group; see the README).
+#: the physics does not yet follow (two groups driving at once; see the README).
 _SCENARIOS = {
     (name, delays, strategy): load_scenario(name).with_overrides(
         {"delays.enabled": delays, "strategy.name": strategy, "strategy.pipeline_depth": 1}
