@@ -140,7 +140,6 @@ class Simulation:
         self._counter = itertools.count()
         self.exposure = ExposureTrack(lay.tsr_width_m * scenario.face.web_depth_m)
         self._web = scenario.face.web_depth_m
-        self._sbend_cache: dict[float, float] = {}
         self.faults = FaultManager(self)
         days = scenario.run.days
         self.roster = Roster(scenario.roster, days) if days > 0 else None
@@ -171,7 +170,7 @@ class Simulation:
             direction = default_direction(self.scenario, k, previous)
         self.pass_directions.append(direction)
         g = cycle_graph(self.layout, self.scenario, k, self.pass_directions)
-        self.graph.add_cycle(g)
+        roots = self.graph.add_cycle(g)
         # A cycle is done when its web is cut, supported and bolted; the filler trails it.
         self._remaining[k] = sum(tk.kind not in SCHEDULED_KINDS for tk in g.nodes)
         flit_before = k > 0 and Task(k - 1, TaskKind.FLIT) in self.graph
@@ -181,7 +180,7 @@ class Simulation:
             if before in self.graph and before not in self.done:
                 self.graph.add_edge(before, after)
         self.released_cycles += 1
-        for task in g.nodes:
+        for task in roots:  # the others wait on this cycle's tasks, none of them done
             self._maybe_ready(task)
 
     def pass_alternative(self) -> Task | None:
@@ -319,12 +318,8 @@ class Simulation:
         return None
 
     def _sbend_length_m(self, step_m: float) -> float:
-        length = self._sbend_cache.get(step_m)
-        if length is None:
-            conv = self.scenario.robots.conveyor
-            length = sbend_min_length_m(step_m, conv.pan_length_m, conv.max_articulation_deg)
-            self._sbend_cache[step_m] = length
-        return length
+        conv = self.scenario.robots.conveyor
+        return _sbend_min_length_m(step_m, conv.pan_length_m, conv.max_articulation_deg)
 
     def push_rest_m(self, section: int) -> float:
         """What is left of ``section``'s current push pass, m: the whole pass, or its
@@ -829,6 +824,10 @@ def drive_window_pa(
     holding = (peak_low.friction_margin + 1.0) * force_low
     most = min(peak_low.force_limit_n, holding)
     return low, low + (most - force_low) * (upper - low) / (force_up - force_low)
+
+
+#: The S-bend gate's lengths, shared by every run (the gate asks at every event).
+_sbend_min_length_m = functools.lru_cache(maxsize=1024)(sbend_min_length_m)
 
 
 def drive_peak_n(

@@ -375,12 +375,15 @@ class TaskGraph:
     def __len__(self) -> int:
         return len(self.rank)
 
-    def add_cycle(self, graph: nx.DiGraph) -> None:
-        """Add one cycle's tasks (with their ``rank``) and edges."""
-        for task, rank in graph.nodes(data="rank"):
-            self.add_task(task, rank)
-        for before, after in graph.edges:
-            self.add_edge(before, after)
+    def add_cycle(self, graph: nx.DiGraph) -> tuple[Task, ...]:
+        """Add one cycle's tasks (with their ``rank``) and edges; returns the tasks that
+        wait on none of the cycle's own, in the graph's order."""
+        cycle = _CycleDicts.of(graph)
+        self.rank.update(cycle.rank)
+        self.priority.update(cycle.priority)
+        self.predecessors.update({t: p.copy() for t, p in cycle.predecessors.items()})
+        self.successors.update({t: s.copy() for t, s in cycle.successors.items()})
+        return cycle.roots
 
     def add_task(self, task: Task, rank: int) -> None:
         """Add one task, with no edges yet, at ``rank`` within its cycle."""
@@ -405,6 +408,27 @@ class TaskGraph:
                     del self.successors[before][task]
             del self.rank[task]
             del self.priority[task]
+
+
+class _CycleDicts:
+    """One cycle graph in TaskGraph's dicts, built once per graph (cycle graphs are
+    shared, see cycle_graph)."""
+
+    def __init__(self, graph: nx.DiGraph) -> None:
+        self.rank: dict[Task, int] = dict(graph.nodes(data="rank"))
+        self.priority = {t: (t.cycle, rank, *_fields(t)) for t, rank in self.rank.items()}
+        self.predecessors: dict[Task, dict[Task, None]] = {t: {} for t in self.rank}
+        self.successors: dict[Task, dict[Task, None]] = {t: {} for t in self.rank}
+        for before, after in graph.edges:
+            self.successors[before][after] = None
+            self.predecessors[after][before] = None
+        self.roots = tuple(t for t, before in self.predecessors.items() if not before)
+
+    @staticmethod
+    @functools.lru_cache(maxsize=64)
+    def of(graph: nx.DiGraph) -> _CycleDicts:
+        """The dicts of ``graph``."""
+        return _CycleDicts(graph)
 
 
 def _fields(task: Task) -> tuple:
