@@ -531,6 +531,8 @@ class Simulation:
             self.faults.counts[count_as] += 1
             self.faults.downtime_s += repair
             drawn.append((ttf, repair, kind))
+        if not drawn:
+            return []
         windows: list[DelayWindow] = []
         lost = 0.0
         for ttf, repair, kind in sorted(drawn):

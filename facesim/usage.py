@@ -125,6 +125,17 @@ class TimeUsage:
         into = self.robot_s[robot]
         cursor = self._cursor[robot]
         ready = min(max(ready_s, cursor), start_s)
+        if self.roster is None and not windows:  # all production, no delay: the sums at once
+            if ready > cursor:
+                into[_WAITING_PREDECESSORS] += ready - cursor
+            if start_s > ready:
+                into[f"waiting:{wait_reason(waited_on)}"] += start_s - ready
+            busy = end_s - start_s
+            into["working"] += busy
+            self.working_by_kind_s[robot][kind] += busy
+            self.working_available_s[robot] += busy if end_s > start_s else 0.0
+            self._cursor[robot] = max(cursor, end_s)
+            return
         self._not_working(into, cursor, ready, _WAITING_PREDECESSORS)
         self._not_working(into, ready, start_s, f"waiting:{wait_reason(waited_on)}")
         self._working(robot, kind, start_s, end_s, windows)
@@ -147,13 +158,13 @@ class TimeUsage:
         """Classify the face's time from ``a_s`` to the next event at ``b_s``."""
         if b_s <= a_s:
             return
-        spans = [(task, sim.delay_windows.get(task, [])) for task in sim.running]
-        if not any(windows for _, windows in spans):  # the common case: no delay now
-            if spans:
+        if not any(map(sim.delay_windows.get, sim.running)):  # the common case: no delay now
+            if sim.running:
                 self.face_s["working"] += b_s - a_s
             else:
                 self._not_working(self.face_s, a_s, b_s, f"waiting:{self._face_reason(sim)}")
             return
+        spans = [(task, sim.delay_windows.get(task, [])) for task in sim.running]
         points = sorted(
             {a_s, b_s}
             | {x for _, windows in spans for w in windows for x in w[:2] if a_s < x < b_s}
