@@ -74,6 +74,8 @@ class Simulation:
         # The model, for the gates.
         self.predictor = predictor or FastExecutor(scenario, FaceLayout.from_scenario(scenario))
         self.layout = self.predictor.layout
+        # Each section's two TSR indices (the gates and task ends ask at every event).
+        self._tsrs = [self.layout.tsrs_of_section(s) for s in range(self.layout.n_sections)]
         self.executor = executor or self.predictor
         self.rng = np.random.default_rng(scenario.run.seed if seed is None else seed)
         self.t = 0.0
@@ -356,7 +358,7 @@ class Simulation:
         part now: from Eq. 14's lower end (the roof keeps p_min) to the least of Eq. 14's
         upper end, the section's p_max, and the pressure at which the drive would need
         the cylinder's limit or the stationary part's whole static friction."""
-        tsr = self.layout.tsrs_of_section(task.section)[task.tsr]
+        tsr = self._tsrs[task.section][task.tsr]
         stationary_pa = self.state.setting_pressure_pa[tsr][2 - task.support]
         return drive_window_pa(
             self.predictor,
@@ -372,7 +374,7 @@ class Simulation:
         s = task.section
         if s in self.halted_sections:
             return "no_pressure_window_on_soft_floor"
-        tsr = self.layout.tsrs_of_section(s)[task.tsr]
+        tsr = self._tsrs[s][task.tsr]
         moving = task.support
         pressures = self.state.setting_pressure_pa[tsr]
         setpoint = self.setpoints_by_section[s][moving - 1] if setpoint_pa is None else setpoint_pa
@@ -553,7 +555,7 @@ class Simulation:
             if self.graph.rank[task] == 0:
                 self.pass_start_s.append(self.t)
         elif task.kind is TaskKind.ADVANCE:
-            tsr = self.layout.tsrs_of_section(task.section)[task.tsr]
+            tsr = self._tsrs[task.section][task.tsr]
             self.state.setting_pressure_pa[tsr][task.support - 1] = self._setpoint_of[task]
 
     def _on_end(self, task: Task, outcome: Outcome) -> None:
@@ -567,7 +569,7 @@ class Simulation:
             lay = self.layout
             ends = lay.section_y_end_m if direction == RIGHTWARDS else lay.section_y_start_m
             st.cutter_y_m = float(ends[task.section])
-            for t in self.layout.tsrs_of_section(task.section):
+            for t in self._tsrs[task.section]:
                 self.exposure.open((task.cycle, int(t)), self.t)
             if task.section == pass_order(lay.n_sections, direction)[-1]:
                 st.first_cut_of_pass = True
@@ -581,7 +583,7 @@ class Simulation:
             if outcome.stalled:
                 self._log_refusal(task, "push_stalled")
         elif kind is TaskKind.ADVANCE:
-            tsr = int(self.layout.tsrs_of_section(task.section)[task.tsr])
+            tsr = int(self._tsrs[task.section][task.tsr])
             st.support_x_m[tsr][task.support - 1] += self._web
             st.setting_pressure_pa[tsr][task.support - 1] = self.stable_by_section[task.section]
             if task.support == 1:
@@ -689,7 +691,7 @@ class Simulation:
                 )
             if self.faults.on_outcome(task, outcome, predicted):
                 if task.kind is TaskKind.ADVANCE:  # the move stopped: reset its pressure
-                    tsr = int(self.layout.tsrs_of_section(task.section)[task.tsr])
+                    tsr = int(self._tsrs[task.section][task.tsr])
                     self.state.setting_pressure_pa[tsr][task.support - 1] = self.stable_by_section[
                         task.section
                     ]
@@ -716,11 +718,10 @@ class Simulation:
 
     def _add_drive_margin(self, task: Task, setpoint_pa: float, outcome: Outcome) -> None:
         """Fold a finished drive's safety margin (``model.drive_margin``) into the totals."""
-        margin = drive_margin(
-            self.scenario.robots.tsr.model,
+        margin = _drive_margin(
+            self.predictor,
             task.support,
             setpoint_pa,
-            self.p_min_pa,
             outcome.force_peak_n,
             outcome.force_limit_n,
             outcome.friction_margin,
@@ -826,6 +827,28 @@ def drive_window_pa(
     holding = (peak_low.friction_margin + 1.0) * force_low
     most = min(peak_low.force_limit_n, holding)
     return low, low + (most - force_low) * (upper - low) / (force_up - force_low)
+
+
+@functools.lru_cache(maxsize=1024)
+def _drive_margin(
+    predictor: FastExecutor,
+    moving: int,
+    setpoint_pa: float,
+    force_n: float,
+    force_limit_n: float,
+    friction_margin: float,
+) -> float:
+    """model.drive_margin with the scenario's TSR and p_min, cached per predictor: fast
+    drives repeat the same few (pressure, force) cases."""
+    return drive_margin(
+        predictor.tsr.model,
+        moving,
+        setpoint_pa,
+        predictor.p_min_pa,
+        force_n,
+        force_limit_n,
+        friction_margin,
+    )
 
 
 #: The S-bend gate's lengths, shared by every run (the gate asks at every event).
