@@ -101,6 +101,18 @@ class Simulation:
         )
         #: Per section, how much of its current push pass a first half push has pushed.
         self.pass_pushed_m = [0.0] * lay.n_sections
+        # Per section, the other sections' TSRs whose pans its push's S-bend may lay (the
+        # physics push window: one full-web S-bend and two pans either side).
+        window = lay.sbend_min_pans + 2
+        self._bend_tsrs = [
+            [
+                j
+                for j in range(n_tsr)
+                if int(lay.tsr_section[j]) != s
+                and abs(lay.tsr_pan[list(lay.tsrs_of_section(s))] - lay.tsr_pan[j]).min() <= window
+            ]
+            for s in range(lay.n_sections)
+        ]
         # What the gates believe, per section; faults and their detection change these.
         self.setpoints_by_section = [(p12, p22)] * lay.n_sections
         self.stable_by_section = [self.stable_pa] * lay.n_sections
@@ -329,8 +341,9 @@ class Simulation:
         return self.predictor.push_stroke_m() - self.pass_pushed_m[section]
 
     def _gate_sbend(self, task: Task, stroke_m: float | None = None) -> str | None:
-        """The conveyor may advance a section only into cut ground, and the S-bend to each
-        lower neighbour must fit on cut ground, or run out at a face end that is cut."""
+        """The conveyor may advance a section only into cut ground, the S-bend to each
+        lower neighbour must fit on cut ground, or run out at a face end that is cut, and
+        the push cylinders of the pans the bend lays must reach the new line."""
         st = self.state
         s = task.section
         stroke = self.push_rest_m(s) if stroke_m is None else stroke_m
@@ -351,6 +364,17 @@ class Simulation:
                 continue  # the bend runs out over cut ground at the face end
             if room + 1e-9 < need:
                 return "sbend_articulation"
+        # A pan the bend lays ahead of its own line is pushed by its TSR's cylinder, which
+        # reaches no further than its support 1 plus the stroke (its supports may still
+        # be behind a push of their own).
+        stroke_max = self.scenario.robots.conveyor.push_stroke_m
+        tsr_section = self.layout.tsr_section
+        for j in self._bend_tsrs[s]:
+            if (
+                st.conveyor_offset_m[tsr_section[j]] < new - 1e-9
+                and st.support_x_m[j][0] + stroke_max < new - 1e-9
+            ):
+                return "sbend_beyond_push_stroke"
         return None
 
     def drive_window_pa(self, task: Task) -> tuple[float, float]:

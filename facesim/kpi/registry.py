@@ -403,6 +403,14 @@ GATES: dict[str, Quantity] = _table(
             "each pan turning at most max_articulation_deg more than the next.",
         ),
         (
+            "sbend_beyond_push_stroke",
+            "",
+            "S-bend beyond the push stroke",
+            "A conveyor push waits while a TSR under its S-bend, on a lower line, could not "
+            "reach the new line: its support 1 plus push_stroke_m falls short (its supports "
+            "are still behind a push of their own).",
+        ),
+        (
             "pressure_window",
             "",
             "pressure window",

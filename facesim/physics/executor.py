@@ -3,7 +3,9 @@
 Drives, conveyor pushes and platform pulls are stepped in :class:`FaceWorld`; cuts,
 flits, bolting and end-support moves take FastExecutor's closed-form durations (the
 cutter and end supports move kinematically, without steps). Each move is stepped on
-its own when it starts; moves that overlap in time on the face do not act on each other.
+its own when it starts; moves that overlap in time on the face do not act on each other:
+a move that starts while another group's drive is still running on the sim's clock
+finds that TSR where the state has it, and leaves it where its drive ended.
 
 One state for both fidelities: the FaceState that the gates and the env's masks read
 is where every stepped move starts. Before a drive, push or pull the world sets every
@@ -25,6 +27,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from facesim.errors import UserInputError
 from facesim.physics.face import (
     AdvanceEndSupport,
@@ -41,6 +45,8 @@ from facesim.plan.tasks import Task, TaskKind
 from facesim.scenario import derived
 from facesim.scenario.layout import FaceLayout
 from facesim.scenario.schema import Scenario
+
+_CAUGHT_UP_M = 1e-3  # a finished drive's state is its commanded end, reached within this
 
 
 class PhysicsExecutor:
@@ -73,28 +79,24 @@ class PhysicsExecutor:
         self.series: list[tuple[Task, FaceTrace]] = []
         self.pull_limit_n = derived.pull_limit_n(scenario)
         self._friction = [1.0] * layout.n_sections
+        # TSR -> its advances (support 1, support 2) where its last drive ended in the
+        # world, until the state reaches them as that drive ends on the sim's clock. A
+        # move that starts meanwhile finds that TSR where the state has it (overlapping
+        # moves do not act on each other), and leaves it where its drive ended.
+        self._ahead: dict[int, np.ndarray] = {}
+        self._x0_m = np.array([layout.support_1_x_m, layout.support_2_x_m])
 
     def execute(self, task: Task, state: FaceState) -> Outcome:
         """Outcome of ``task`` from ``state``, measured from pymunk where something moves."""
         kind = task.kind
         fast = self.fast
         if kind in (TaskKind.ADVANCE, TaskKind.PUSH, TaskKind.PULL):
+            running = self._running_drives(state)
             self.world.set_tsr_x_m(state.support_x_m)
-        if kind is TaskKind.ADVANCE:
-            return self._advance(task, state)
-        if kind is TaskKind.PUSH:
-            return self._push(task, state)
-        if kind is TaskKind.PULL:
-            self._set_friction(task.section, state)
-            result = self._run(task, PullPlatform(task.section, self.layout.web_depth_m))
-            return Outcome(
-                result.duration_s,
-                result.peak_total_force_n,
-                2 * self.pull_limit_n,
-                result.friction_margin,
-                result.stalled,
-                result.slipped,
-            )
+            outcome = self._stepped(task, state)
+            for tsr, advances in running.items():  # back to where their drives ended
+                self.world.set_tsr_x_m(advances, tsrs=(tsr,))
+            return outcome
         if kind is TaskKind.CUT:
             lay = self.layout
             start = float(lay.section_y_start_m[task.section])
@@ -113,6 +115,23 @@ class PhysicsExecutor:
         for index in (self.layout.end_support_side == side).nonzero()[0].tolist():
             self.world.run(AdvanceEndSupport(index, self.layout.web_depth_m))
         return fast.execute(task, state)
+
+    def _stepped(self, task: Task, state: FaceState) -> Outcome:
+        """A drive, push or pull, stepped in the world from ``state``."""
+        if task.kind is TaskKind.ADVANCE:
+            return self._advance(task, state)
+        if task.kind is TaskKind.PUSH:
+            return self._push(task, state)
+        self._set_friction(task.section, state)
+        result = self._run(task, PullPlatform(task.section, self.layout.web_depth_m))
+        return Outcome(
+            result.duration_s,
+            result.peak_total_force_n,
+            2 * self.pull_limit_n,
+            result.friction_margin,
+            result.stalled,
+            result.slipped,
+        )
 
     def _push(self, task: Task, state: FaceState) -> Outcome:
         """Push the section's pans from the state's conveyor line by one push stroke.
@@ -152,6 +171,8 @@ class PhysicsExecutor:
             stroke = min(stroke, rig.extension_m)
         command = AdvanceSupport(tsr, moving, stroke, pressures[moving - 1])
         result = self._run(task, command)
+        if not result.stalled:  # the state reaches where it stopped when the drive ends
+            self._ahead[tsr] = self.world.tsr_x_m()[tsr] - self._x0_m
         drive = self.scenario.robots.tsr.drive
         tsr_params = self.scenario.robots.tsr
         limit = state.cylinder_factor[tsr] * (
@@ -167,6 +188,17 @@ class PhysicsExecutor:
             result.stalled,
             result.slipped,
         )
+
+    def _running_drives(self, state: FaceState) -> dict[int, list[float]]:
+        """TSR -> advances where its drive ended in the world, for the drives the state
+        has not reached yet (still running on the sim's clock); the rest are forgotten."""
+        running = {}
+        for tsr, ended in list(self._ahead.items()):
+            if np.abs(ended - state.support_x_m[tsr]).max() <= _CAUGHT_UP_M:
+                del self._ahead[tsr]
+            else:
+                running[tsr] = ended.tolist()
+        return running
 
     def _set_friction(self, section: int, state: FaceState) -> None:
         factor = state.friction_factor[section]

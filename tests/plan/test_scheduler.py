@@ -183,3 +183,21 @@ def test_kpi_keys_and_values() -> None:
     )
     coal = k["advance_m_per_shift"] * 30 * 3.0 * 1350 / 1000
     assert k["coal_t_per_shift"] == pytest.approx(coal)
+
+
+def test_a_push_waits_while_its_s_bend_would_lay_pans_beyond_a_neighbours_stroke() -> None:
+    # face_15m, cycle 1: sections 0 and 1 are on the 0.8 m line, section 2's conveyor too,
+    # but section 2's supports 1 have not followed it. A push of section 0 to 1.2 m lays
+    # the bend over section 2's pans, whose cylinders reach 0 + 0.9 m only: in `physics`
+    # it stalled at the 200 kN relief, so neither fidelity may start it.
+    sim = Simulation(_fast("face_15m", **{"strategy.name": "pipelined"}))
+    st, lay = sim.state, sim.layout
+    st.cut_depth_m[:] = [1.6] * lay.n_sections
+    st.conveyor_offset_m[:] = [0.8] * lay.n_sections
+    for j in range(lay.n_tsrs):
+        st.support_x_m[j][:] = [0.0, 0.0] if int(lay.tsr_section[j]) == 2 else [0.8, 0.8]
+    push = Task(1, TaskKind.PUSH, 0, passno=0)
+    assert sim.gate(push, stroke_m=0.4) == "sbend_beyond_push_stroke"
+    for j in lay.tsrs_of_section(2):  # once section 2's supports 1 follow, it may go
+        st.support_x_m[j][0] = 0.8
+    assert sim.gate(push, stroke_m=0.4) is None
