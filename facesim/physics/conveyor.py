@@ -341,7 +341,8 @@ class ConveyorPushes:
         cylinder whose pan lies on or ahead of that plan floats, and none reaches past
         its stroke. A bend laid by its own cylinders moves each pan against its own
         friction; dragged by the pushed pans alone, its joints reach the limit next to
-        them and the rest of it turns as one lever.
+        them and the rest of it turns as one lever. Where a neighbour's bend has laid the
+        pushed pans ahead of the new line already, that side has no bend to lay.
         """
         lay = self.layout
         length, half = lay.pan_length_m, lay.pan_length_m / 2
@@ -351,6 +352,8 @@ class ConveyorPushes:
             (pushed_pans[0], window.start, -1.0),
             (pushed_pans[-1], window.stop - 1, 1.0),
         ):
+            if self.pans[first].local_to_world((0, sign * half)).x - lay.conveyor_x_m >= line_m:
+                continue  # a neighbour's bend laid the pushed pans ahead: no bend to lay
             n = abs(first - edge)
             joint_y = self.pans[first].position.y + sign * (half + length * np.arange(n + 1))
             leave = self.pans[edge].local_to_world((0, sign * half)).x - lay.conveyor_x_m

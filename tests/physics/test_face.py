@@ -108,6 +108,23 @@ def test_push_of_pans_a_neighbours_bend_has_turned_holds_its_supports() -> None:
     assert world.pan_xy_m()[:, 1] == pytest.approx(lay.pan_y_centre_m, abs=0.01)
 
 
+def test_push_to_a_line_a_neighbours_bend_has_passed_lays_no_bend() -> None:
+    # Sections 0 and 1 at 0.8 m lay their bend over section 3's pans (0.70 and 0.61 m);
+    # a half push of section 3 to 0.4 m moves nothing. A bend planned down from 0.4 m
+    # kinked at the held pans and stalled at the 200 kN relief.
+    world = _world(40.0)
+    lay = world.layout
+    for section in (0, 1):
+        world.run(PushConveyor(lay.tsrs_of_section(section), 0.8))
+    tsrs = lay.tsrs_of_section(3)
+    assert world.push_pan_offsets_m()[list(tsrs)].min() > 0.6
+    before = world.sbend_offset_m().copy()
+    result = world.run(PushConveyor(tsrs, 0.4, from_offset_m=0.0), record=True)
+    assert not result.stalled
+    assert result.peak_cylinder_force_n < 2 * derived.conveyor_push_n(world.scenario)
+    assert world.sbend_offset_m() == pytest.approx(before, abs=1e-3)  # measured 0.1 mm
+
+
 def test_bend_cylinders_carry_their_own_pans_friction() -> None:
     world = _world(30.0)
     result = world.run(PushConveyor((4, 5), 0.8), record=True)

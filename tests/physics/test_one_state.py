@@ -29,9 +29,7 @@ EXAMPLES = int(os.environ.get("FACESIM_ONE_STATE_EXAMPLES", "200"))
 MAX_WAIT_S = 600.0  # the env's longest step while agents wait
 TOL_M = 1e-3
 #: ``pipelined`` and ``bidirectional`` run at their default depth (two groups at once)
-#: and at depth 1. Half pushes are sampled with one group at a time only: with two
-#: groups at once a half push under a neighbour's S-bend can stall in `physics` where
-#: `fast` does not (an open limitation, see the README).
+#: and at depth 1.
 _SCENARIOS = {
     (name, delays, strategy, depth): load_scenario(name).with_overrides(
         {"delays.enabled": delays, "strategy.name": strategy, "strategy.pipeline_depth": depth}
@@ -43,14 +41,13 @@ _SCENARIOS = {
 }
 
 
-def _legal(sim: Simulation, halves: bool) -> list[tuple[Task, float | None]]:
-    """The legal commands: (task, a push's stroke, None for the rest of its pass), with
-    half pushes if ``halves``."""
+def _legal(sim: Simulation) -> list[tuple[Task, float | None]]:
+    """The legal commands: (task, a push's stroke, None for the rest of its pass)."""
     legal: list[tuple[Task, float | None]] = []
     for task in sim.ready_tasks():
         if sim.gate(task) is None:
             legal.append((task, None))
-        if halves and task.kind is TaskKind.PUSH and not sim.pass_pushed_m[task.section]:
+        if task.kind is TaskKind.PUSH and not sim.pass_pushed_m[task.section]:
             half = sim.predictor.push_stroke_m() / 2
             if sim.gate(task, stroke_m=half) is None:
                 legal.append((task, half))
@@ -105,7 +102,6 @@ def _assert_one_state(fast: Simulation, physics: Simulation, step: int) -> None:
 
 def _lockstep(name: str, delays: bool, strategy: str, depth: int, seed: int) -> None:
     base = _SCENARIOS[name, delays, strategy, depth]
-    halves = depth == 1 or strategy == "paper"  # `paper` has one group at a time
     fast_sc, physics_sc = configure(base, fidelity="fast"), configure(base, fidelity="physics")
     fast = Simulation(fast_sc, seed=seed, debug=True)
     executor = PhysicsExecutor(physics_sc, FaceLayout.from_scenario(physics_sc))
@@ -114,8 +110,8 @@ def _lockstep(name: str, delays: bool, strategy: str, depth: int, seed: int) -> 
     patient = rng.random() < 0.5  # a patient cutter never flits: it waits to cut back
     horizon = 24 * 3600.0
     for step in range(STEPS):
-        legal = _legal(fast, halves)
-        assert legal == _legal(physics, halves), f"step {step}: the masks differ"
+        legal = _legal(fast)
+        assert legal == _legal(physics), f"step {step}: the masks differ"
         share = rng.random()
         for task, stroke in [c for c in legal if rng.random() < share]:
             if not _startable(fast, task):
