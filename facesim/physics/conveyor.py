@@ -352,7 +352,12 @@ class ConveyorPushes:
             (pushed_pans[0], window.start, -1.0),
             (pushed_pans[-1], window.stop - 1, 1.0),
         ):
-            if self.pans[first].local_to_world((0, sign * half)).x - lay.conveyor_x_m >= line_m:
+            held = [
+                ram.b.local_to_world(ram.anchor_b).x - lay.conveyor_x_m
+                for ram in pushed
+                if self._ram_pan[ram] == first
+            ]
+            if min(held) >= line_m - _BEND_MIN_PUSH_M:
                 continue  # a neighbour's bend laid the pushed pans ahead: no bend to lay
             n = abs(first - edge)
             joint_y = self.pans[first].position.y + sign * (half + length * np.arange(n + 1))
