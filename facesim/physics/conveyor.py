@@ -19,17 +19,19 @@
   the face-end TSRs. The pushed TSRs' relay bars run in a guide along x on support 1,
   so the pushed pans keep their place along the face; without it the chain crept
   1.4 m along the face in an 8 h shift. A guide holds its pan along the face with at
-  most the pans' friction (``derived.conveyor_push_n``), as a guide's clearance would:
-  rigid guides on two TSRs fix two points of the pans 2 m apart along the face, which
-  pans that a neighbour's bend has turned cannot span, so they pulled both supports
-  aside until they slipped (78 kN pushes, 8.8x the closed form, in 3 of 36 shifts).
+  most the pans' friction (``derived.conveyor_push_n``), an assumption standing in for
+  a guide's clearance: rigid guides on two TSRs fix two points of the pans 2 m apart
+  along the face, which pans that a neighbour's bend has turned cannot span, so they
+  pulled both supports aside until they slipped (78 kN pushes, 8.8x the closed form,
+  in 3 of 36 shifts). Where a neighbour's bend has already laid the pushed pans past
+  the new line, their cylinders hold them and that side lays no bend.
 - pymunk's RotaryLimitJoint acts only once a joint is past its limit, and an
   iterative solver lets it yield under load, so the solver limit sits at
   ``_LIMIT_INSET`` of the articulation limit, and once a push cylinder carries more
   than ``_ACCURATE_LOAD`` times its pans' friction (it is pushing the chain against
-  its limits, towards a stall) the rest of that push is solved in
-  finer sub-steps with more solver iterations (:meth:`FaceWorld._step`). Measured over 504
-  pushes against neighbours locked 1–8 TSRs away (or none) on 15–200 m faces, every
+  its limits, towards a stall) the rest of that push is solved in finer sub-steps
+  with more solver iterations (:meth:`FaceWorld._step`). Measured over 504 pushes
+  against neighbours locked 1–8 TSRs away (or none) on 15–200 m faces, every
   stall came at the cylinder limit and no joint passed 0.971 of the articulation
   limit; in 8 h shifts (every strategy) the joints stay within 0.88 of it. Pans keep
   their real yaw inertia: scaled up, the bend's cylinders fight each other through the
