@@ -95,7 +95,7 @@ class PhysicsExecutor:
             self.world.set_tsr_x_m(state.support_x_m)
             outcome = self._stepped(task, state)
             for tsr, advances in running.items():  # back to where their drives ended
-                self.world.set_tsr_x_m(advances, tsrs=(tsr,))
+                self.world.place_tsr(tsr, advances)
             return outcome
         if kind is TaskKind.CUT:
             lay = self.layout

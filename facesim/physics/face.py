@@ -124,20 +124,21 @@ class FaceWorld(ConveyorPushes):
             [(r.support_1.body.position.x, r.support_2.body.position.x) for r in self.rigs]
         )
 
-    def set_tsr_x_m(
-        self, advance_m: list[list[float]] | list[float], tsrs: tuple[int, ...] | None = None
-    ) -> None:
-        """Set TSRs' parts at rest at their advances in m, on their lines along the face:
-        every TSR's from ``advance_m[tsr][support - 1]`` (the face state's), or with
-        ``tsrs`` those TSRs' from ``advance_m[support - 1]``."""
+    def set_tsr_x_m(self, advance_m: list[list[float]]) -> None:
+        """Set every TSR's parts at rest at their advances ``[tsr][support - 1]`` in m
+        (the face state's), on their lines along the face."""
+        for j, advances in enumerate(advance_m):
+            self.place_tsr(j, advances)
+
+    def place_tsr(self, tsr: int, advances: list[float]) -> None:
+        """Set TSR ``tsr``'s parts at rest at ``advances[support - 1]`` in m, on its line."""
         lay = self.layout
-        x0 = (lay.support_1_x_m, lay.support_2_x_m)
-        y = lay.tsr_y_m.tolist()
-        for j in range(len(self.rigs)) if tsrs is None else tsrs:
-            advances = advance_m[j] if tsrs is None else advance_m
-            for part, x, advance in zip(self.rigs[j].bodies, x0, advances, strict=True):
-                part.position = (x + advance, y[j])
-                part.velocity = (0.0, 0.0)
+        y = float(lay.tsr_y_m[tsr])
+        for part, x, advance in zip(
+            self.rigs[tsr].bodies, (lay.support_1_x_m, lay.support_2_x_m), advances, strict=True
+        ):
+            part.position = (x + advance, y)
+            part.velocity = (0.0, 0.0)
 
     def set_cylinder_factor(self, tsr: int, factor: float) -> None:
         """Leave ``factor`` of TSR ``tsr``'s moving-cylinder force (a stall fault)."""
