@@ -31,6 +31,7 @@ GROUND_FIELDS = (
     "face.seam_height_m",
     "robots.cutter.cutting_speed_m_per_min",
     "strategy.max_unsupported_length_m",
+    "strategy.support_first",  # the working order a zone's roof calls for
     "delays.*.mtbf_h",
     "delays.*.mttr_h",
 )

@@ -42,6 +42,17 @@ def _zones(span_m: float) -> dict[str, dict[str, Any]]:
     return {"before": base, "zone": zone, "after": after}
 
 
+def _assert_support_first_only_in_zone(records: list[Any]) -> None:
+    """Cycle 2's drives (1.6 m, before a zone from 4 m) follow their section's push;
+    cycle 6's (4.8 m, in it) come before it, in all six sections."""
+    by_id = {r.task.id: r for r in records}
+    for cycle in (2, 6):
+        for s in range(6):
+            drive = by_id[f"c{cycle}/advance/s{s}/t0/p1"]
+            push = by_id[f"c{cycle}/push/s{s}/n0"]
+            assert (drive.end_s <= push.start_s) == (cycle == 6), (cycle, s)
+
+
 def test_a_zone_of_an_8_m_span_is_passed_and_mined_more_slowly_than_the_one_before() -> None:
     short, control = _zones(8.0), _zones(24.0)
     zone, before = short["zone"], short["before"]
@@ -101,12 +112,7 @@ def test_support_first_costs_advance_only_through_the_delays_of_the_support_work
 def test_the_zones_webs_drive_before_their_push_and_the_cutter_waits_for_them() -> None:
     scenario = _panel(8.0, (4.0, 100.0))
     records = simulate(configure(scenario, hours=8.0, fidelity="fast")).records
-    by_id = {r.task.id: r for r in records}
-    for cycle in (2, 6):  # at 1.6 m, before the zone; at 4.8 m, in it
-        for s in range(6):
-            drive = by_id[f"c{cycle}/advance/s{s}/t0/p1"]
-            push = by_id[f"c{cycle}/push/s{s}/n0"]
-            assert (drive.end_s <= push.start_s) == (cycle == 6), (cycle, s)
+    _assert_support_first_only_in_zone(records)
     held = [r.task.cycle for r in records if r.waited_on == "roof_unsupported"]
     assert held and min(held) == 5  # the zone's first web, at 4.0 m
 
@@ -212,3 +218,25 @@ def test_check_gives_the_roof_span_and_the_order(
     span = rows["roof_span"]
     assert span["limit"] == 4.0 and span["status"] == status
     assert span["note"] == f"a pass needs 4 m support-first, 24 m push-first; {order}"
+
+
+def test_a_zone_can_ask_for_support_first_on_a_span_push_first_allows() -> None:
+    # face_30m's own 24 m span, with a 50 m zone set to strategy.support_first: only the
+    # zone's webs drive before their push, and check lists the order zone by zone.
+    table = _to_table(load_scenario("face_30m"))
+    zone = {
+        "from_m": 4.0,
+        "to_m": 100.0,
+        "name": "fractured",
+        "set": {"strategy.support_first": True},
+    }
+    table["panel"] = {"length_m": 150.0, "zones": [zone]}
+    scenario = scenario_from_dict(table, "fractured")
+    orders = [(r["name"], r["support_order"]) for r in zone_rows(scenario)]
+    assert orders == [
+        ("base", "push-first"),
+        ("fractured", "support-first"),
+        ("base", "push-first"),
+    ]
+    records = simulate(configure(scenario, hours=8.0, fidelity="fast")).records
+    _assert_support_first_only_in_zone(records)
