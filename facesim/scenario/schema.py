@@ -343,3 +343,18 @@ class Scenario:
         from facesim.scenario.loader import with_overrides  # the loader imports this module
 
         return with_overrides(self, overrides)
+
+    def __hash__(self) -> int:
+        """The fields' hash, worked out once: a scenario keys the caches that every run
+        of it reads (the ground's stretches at every cut gate, the cycle graphs, the
+        gates' model), and hashing its nested tables each time cost ~3 % of a run."""
+        cached = self.__dict__.get("_hash")
+        if cached is None:
+            cached = hash(tuple(getattr(self, f) for f in self.__dataclass_fields__))
+            object.__setattr__(self, "_hash", cached)
+        return cached
+
+    def __getstate__(self) -> dict[str, Any]:
+        """The fields without the cached hash, which another process works out anew
+        (a str's hash differs between processes)."""
+        return {k: v for k, v in self.__dict__.items() if k != "_hash"}

@@ -363,3 +363,25 @@ def test_overrides_are_validated_like_a_file(
         Scenario().with_overrides(overrides)
     assert info.value.field == path
     assert expected in str(info.value)
+
+
+def test_a_scenarios_hash_is_its_fields_and_stays_in_its_process() -> None:
+    """The cached hash equals the fields' hash, an equal scenario's and a changed one's
+    differs; a pickled copy (a pool worker's) carries no hash from this process."""
+    import pickle
+    import subprocess
+    import sys
+
+    scenario = load_scenario(SCENARIOS / "face_30m.toml")
+    fields = tuple(getattr(scenario, f) for f in scenario.__dataclass_fields__)
+    assert hash(scenario) == hash(fields) == hash(load_scenario(SCENARIOS / "face_30m.toml"))
+    assert hash(with_overrides(scenario, {"face.length_m": 20})) != hash(scenario)
+    blob = pickle.dumps(scenario)
+    code = (
+        "import pickle, sys; s = pickle.loads(sys.stdin.buffer.read()); "
+        "print(hash(s) == hash(tuple(getattr(s, f) for f in s.__dataclass_fields__)))"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], input=blob, capture_output=True, check=True
+    ).stdout
+    assert out.strip() == b"True"
