@@ -18,6 +18,7 @@ from facesim.decisions.cli import (
     add_uncertain_argument,
 )
 from facesim.errors import EXIT_FACE_HELD, FaceHeldError, UserInputError, needs_extra
+from facesim.io import output_file, output_folder
 
 if TYPE_CHECKING:
     from facesim.scenario.schema import Scenario
@@ -384,8 +385,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_seed(p)
     _add_fidelity(p, None)
     p.add_argument("--strategy", choices=STRATEGIES, default=None)
-    p.add_argument("--json", type=Path, default=None, help="write the KPIs as JSON here")
-    p.add_argument("--rrd", type=Path, default=None, help="write a Rerun recording here")
+    p.add_argument("--json", type=output_file, default=None, help="write the KPIs as JSON here")
+    p.add_argument("--rrd", type=output_file, default=None, help="write a Rerun recording here")
     p.add_argument(
         "--spawn", action="store_true", help="open the recording in a new Rerun viewer too"
     )
@@ -429,7 +430,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="seeds for the CIs, at least 2 (default: one run)",
     )
-    p.add_argument("--out", type=Path, required=True, help="the HTML file to write")
+    p.add_argument("--out", type=output_file, required=True, help="the HTML file to write")
     add_set_argument(p)
     p.set_defaults(func=_cmd_report)
 
@@ -483,7 +484,7 @@ def build_parser() -> argparse.ArgumentParser:
         "copy", help="copy a shipped scenario into a folder as NEW.toml, named NEW inside"
     )
     q.add_argument("name", metavar="NAME", help="a shipped name, e.g. face_30m")
-    q.add_argument("dir", metavar="DIR", type=Path, help="the folder to copy it into")
+    q.add_argument("dir", metavar="DIR", type=output_folder, help="the folder to copy it into")
     q.add_argument(
         "--as",
         dest="as_name",
@@ -519,7 +520,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="a field by dotted path and a range start:stop:step (stop included) or a list a,b,c",
     )
     p.add_argument("--seeds", type=_whole, default=1, help="run seeds 0..N-1 (default 1)")
-    p.add_argument("--out", type=Path, required=True, help="the results dataset directory")
+    p.add_argument("--out", type=output_folder, required=True, help="the results dataset directory")
     p.add_argument("--engine", choices=("local", "dask"), default="local")
     p.add_argument("--scheduler", default=None, help="a Dask scheduler address (engine dask)")
     p.add_argument("--workers", type=_whole, default=None, help="worker processes (default: CPUs)")
@@ -546,7 +547,7 @@ def build_parser() -> argparse.ArgumentParser:
         default="ci95",
         help="the band: 95%% CI of the mean (default), min-max or ±1 std over seeds",
     )
-    p.add_argument("--out", type=Path, required=True, help="the PNG to write")
+    p.add_argument("--out", type=output_file, required=True, help="the PNG to write")
     p.set_defaults(func=_cmd_plot)
     add_study_commands(sub)
 

@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from facesim.errors import UserInputError, needs_extra
+from facesim.io import output_file
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -22,7 +23,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--hours", type=float, default=None, help="horizon, h (default: run.hours)")
     p.add_argument("--time-limit", type=float, default=60.0, help="solver time, s (default 60)")
     p.add_argument("--workers", type=int, default=1, help="solver threads (default 1)")
-    p.add_argument("--json", default=None, help="write the result as JSON to this path")
+    p.add_argument(
+        "--json", type=output_file, default=None, help="write the result as JSON to this path"
+    )
     p.set_defaults(func=run)
 
 

@@ -9,6 +9,7 @@ from pathlib import Path
 
 from facesim.decisions.compare import add_compare_arguments, add_engine_arguments
 from facesim.decisions.overrides import add_set_argument
+from facesim.io import output_file
 
 __all__ = [
     "add_compare_arguments",
@@ -153,7 +154,7 @@ def _add_study_run(p: argparse.ArgumentParser) -> None:
     )
     add_set_argument(p)
     add_engine_arguments(p)
-    p.add_argument("--json", type=Path, default=None, help="write the study as JSON here")
+    p.add_argument("--json", type=output_file, default=None, help="write the study as JSON here")
 
 
 def add_study_commands(sub: argparse._SubParsersAction) -> None:
@@ -173,7 +174,9 @@ def add_study_commands(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--replications", type=int, default=1, help="common seeds averaged per point (default 1)"
     )
-    p.add_argument("--plot", type=Path, default=None, help="write the ranked indices as a PNG")
+    p.add_argument(
+        "--plot", type=output_file, default=None, help="write the ranked indices as a PNG"
+    )
     p.set_defaults(func=_cmd_sensitivity)
 
     p = sub.add_parser(
@@ -200,10 +203,12 @@ def add_study_commands(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--trials", type=int, default=30, help="trials in all (default 30)")
     p.add_argument("--replications", type=int, default=4, help="seeds per trial (default 4)")
-    p.add_argument("--out", type=Path, default=None, help="write the best as a scenario file")
+    p.add_argument(
+        "--out", type=output_file, default=None, help="write the best as a scenario file"
+    )
     p.add_argument(
         "--storage",
-        type=Path,
+        type=output_file,
         default=None,
         help="an SQLite file the study lives in and resumes from",
     )

@@ -119,7 +119,53 @@ CLI_MISTAKES = [
         "NAME: a registered KPI, gate or term, got 'zzzz'; run facesim explain to list them",
     ),
     (["scenarios", "copy", "face_31m", "{tmp}"], "NAME: a shipped scenario (face_15m, face_20m"),
-    (["scenarios", "copy", "face_30m", "{file}"], "DIR: a folder, got the file"),
+    (
+        ["scenarios", "copy", "face_30m", "{file}"],
+        "facesim scenarios copy: argument DIR: expected a folder, got the file",
+    ),
+    # An output that cannot be written is refused before the run, not after it.
+    (
+        ["run", "face_30m", "--json", "{file}/kpis.json"],
+        "facesim run: argument --json: expected a path facesim can write, got "
+        "'{file}/kpis.json': '{file}' is a file, not a folder",
+    ),
+    (
+        ["run", "face_30m", "--rrd", "{tmp}"],
+        "facesim run: argument --rrd: expected a file path, got the folder '{tmp}'",
+    ),
+    (
+        ["report", "face_30m", "--out", "{file}/deeper/report.html"],
+        "facesim report: argument --out: expected a path facesim can write",
+    ),
+    (
+        ["sweep", "face_30m", "--vary", "face.length_m=20,25", "--out", "{file}"],
+        "facesim sweep: argument --out: expected a folder, got the file",
+    ),
+    (
+        ["sweep", "face_30m", "--vary", "face.length_m=20,25", "--out", "{file}/results"],
+        "facesim sweep: argument --out: expected a folder facesim can write",
+    ),
+    (
+        ["bound", "face_15m", "--json", "{file}/bound.json"],
+        "facesim bound: argument --json: expected a path facesim can write",
+    ),
+    (
+        [
+            "optimise",
+            "face_30m",
+            "--vary",
+            "robots.platform.crews=1:2",
+            "--objective",
+            "advance_m",
+            "--storage",
+            "{file}/study.db",
+        ],
+        "facesim optimise: argument --storage: expected a path facesim can write",
+    ),
+    (
+        ["sensitivity", "face_30m", "--kpi", "advance_m", "--plot", "{file}/drivers.png"],
+        "facesim sensitivity: argument --plot: expected a path facesim can write",
+    ),
     (
         ["scenarios", "copy"],
         "facesim scenarios copy: the following arguments are required: NAME, DIR",
@@ -156,7 +202,7 @@ def test_cli_mistakes(tmp_path, a_file, capsys, args, start):
     assert captured.out == ""
     lines = captured.err.splitlines()
     assert len(lines) == 1
-    assert lines[0].startswith(f"facesim: error: {start}")
+    assert lines[0].startswith(f"facesim: error: {start.format(tmp=tmp_path, file=a_file)}")
 
 
 def test_copy_never_overwrites(tmp_path, capsys):
@@ -181,3 +227,15 @@ def test_the_api_names_a_shipped_name_it_does_not_know():
         "face_31m: expected a scenario file or a shipped name (face_15m, face_20m, face_25m, "
         "face_30m, face_35m, face_40m, panel_30m_600m, paper_tsr): no such file"
     )
+
+
+def test_an_unwritable_output_from_python_is_a_user_error_naming_the_path(a_file):
+    from facesim.errors import UserInputError
+    from facesim.io import atomic_write_json
+
+    target = a_file / "kpis.json"
+    with pytest.raises(UserInputError) as info:
+        atomic_write_json(target, {"advance_m": 1.0})
+    assert info.value.field == str(target)
+    assert info.value.expected.startswith("a path facesim can write (")
+    assert a_file.read_text() == "x"  # the file in the way is left as it was
