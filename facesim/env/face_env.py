@@ -169,8 +169,10 @@ class FaceParallelEnv(CommandOffers, FaceViews, ParallelEnv):
         self._row = {a: i for i, a in enumerate(self.possible_agents)}
         self.np_random, self.np_random_seed = seeding.np_random(None)
         self._ready: list[tuple[Task, str | None]] = []
+        #: Per agent (by row), its first ready task and that task's gate reason, or None.
+        self._first_ready: list[tuple[Task, str | None] | None] = []
         #: Per agent, its legal commands now: action index -> task, in priority order.
-        self.offers: dict[str, dict[int, Task]] = {}
+        self.offers: dict[str, Mapping[int, Task]] = {}
         #: The parameter of each offered action: a drive's setting pressure (Pa; None is
         #: the setpoint), a push's stroke (m; None is the rest of its pass) or a bolt's
         #: crew (None: the nearest free one).
@@ -181,7 +183,7 @@ class FaceParallelEnv(CommandOffers, FaceViews, ParallelEnv):
         self._wait_only = np.zeros_like(self._masks)
         self._wait_only[:, WAIT] = 1
         self._other_levels = [level for level in range(len(LEVELS)) if level != SET_LEVEL]
-        self._agent_rows: dict[Task, tuple[str, int]] = {}
+        self._agent_rows: dict[Task, tuple[str, int, int]] = {}
         self._last_kpis: dict[str, Any] = {}
         self._plan_view: PlanView | None = None
         self._live: LiveView | None = None

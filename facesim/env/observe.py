@@ -153,6 +153,9 @@ class Observer:
         self._x[: self.slots.cut] = self.constants
         m = len(agents)
         self._no_ready = np.array([0.0] * 3 * m + [MARGIN_CAP] * m + [0.0] * m)
+        #: The face's per-section quantities as ``_x`` holds them: (cut depths, conveyor
+        #: offsets, supports' advances, setting pressures), copies of the state's lists.
+        self._written: tuple[list, list, list, list] = ([], [], [], [])
 
     def attach(self, sim: Simulation) -> None:
         """Observe ``sim``, a new episode of the same scenario (seed aside)."""
@@ -225,32 +228,45 @@ class Observer:
                 if math.isfinite(outcome.force_limit_n):
                     x[slots.force + i] = outcome.force_peak_n / outcome.force_limit_n
 
+    def _write_face(self, x: np.ndarray) -> None:
+        """Write the per-section quantities into ``x`` where they differ from what it
+        holds: a step changes one or two of them (a cut, a push or a drive ended)."""
+        st = self.sim.state
+        slots = self.slots
+        cut, conveyor, supports, pressures = self._written
+        if st.cut_depth_m != cut:
+            cut[:] = st.cut_depth_m
+            x[slots.cut : slots.conveyor] = cut
+        if st.conveyor_offset_m != conveyor:
+            conveyor[:] = st.conveyor_offset_m
+            x[slots.conveyor : slots.supports] = conveyor
+        if st.support_x_m != supports:
+            supports[:] = [pair.copy() for pair in st.support_x_m]
+            x[slots.supports : slots.support_1_mean] = list(itertools.chain(*supports))
+            x[slots.support_1_mean : slots.pressures] = [
+                0.5 * (a[0] + b[0]) for a, b in zip(supports[::2], supports[1::2], strict=True)
+            ]
+        if st.setting_pressure_pa != pressures:
+            pressures[:] = [pair.copy() for pair in st.setting_pressure_pa]
+            x[slots.pressures : slots.busy_left] = [p / 1e6 for p in itertools.chain(*pressures)]
+
     def _quantities(self, ready: list[tuple[Task, str | None] | None]) -> np.ndarray:
         """The flat vector the observations are gathered from (layout in _Slots)."""
         sim = self.sim
-        st = sim.state
-        t = sim.t
-        supports = st.support_x_m
         slots = self.slots
         x = self._x
-        x[slots.cut : slots.busy] = np.fromiter(
+        self._write_face(x)
+        x[slots.busy_left : slots.busy] = np.fromiter(
             itertools.chain(
-                st.cut_depth_m,
-                st.conveyor_offset_m,
-                itertools.chain.from_iterable(supports),
-                [0.5 * (a[0] + b[0]) for a, b in zip(supports[::2], supports[1::2], strict=True)],
-                itertools.chain.from_iterable(st.setting_pressure_pa),
                 sim.busy_until.values(),
-                (st.cutter_y_m / self.face_m,),
+                (sim.state.cutter_y_m / self.face_m,),
                 self._progress_values(),
             ),
             float,
-            slots.busy - slots.cut,
+            slots.busy - slots.busy_left,
         )
-        pressures = x[slots.pressures : slots.pressures + 4 * self.n]
-        np.divide(pressures, 1e6, out=pressures)  # MPa
         left = x[slots.busy_left : slots.busy_left + len(self.agents)]
-        np.subtract(left, t, out=left)
+        np.subtract(left, sim.t, out=left)
         np.greater(left, 1e-9, out=x[slots.busy : slots.busy_h])
         np.divide(left, 3600.0, out=x[slots.busy_h : slots.has])
         self._ready_fields(x, ready)

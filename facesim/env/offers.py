@@ -1,15 +1,18 @@
 """The env's legal commands: which command each agent may give now, and applying them.
 
 A mixin of FaceParallelEnv (facesim.env.face_env), which holds the attributes it reads
-and fills: ``sim``, ``offers``, ``_setpoints``, ``_ready``, ``_alternative``,
-``_masks`` and the agents' tables. Every ready task is gated once per decision point;
-a drive is offered at each setting-pressure level its window allows, a push whole or
-half, a bolt with the nearest or the farthest free crew.
+and fills: ``sim``, ``offers``, ``_setpoints``, ``_ready``, ``_first_ready``,
+``_alternative``, ``_masks`` and the agents' tables. Every ready task is gated once per
+decision point (the observations read those gates too); a drive is offered at each
+setting-pressure level its window allows, a push whole or half, a bolt with the nearest
+or the farthest free crew.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
+from types import MappingProxyType
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -35,6 +38,11 @@ if TYPE_CHECKING:
 PRESSURE_GATES = frozenset({"pressure_window", "stationary_friction_margin", "cylinder_limit"})
 #: The gates a push's stroke decides: a half push may fit where the whole pass does not.
 STROKE_GATES = frozenset({"sbend_articulation", "uncut_ground"})
+#: Per task kind, the gates one of its command's parameters decides: a task they hold
+#: may still be legal at another parameter (a drive at another level, a half push).
+PARAMETER_GATES = {TaskKind.ADVANCE: PRESSURE_GATES, TaskKind.PUSH: STROKE_GATES}
+#: The offers of an agent that has no legal command (one shared, read-only mapping).
+NO_OFFERS: Mapping[int, Task] = MappingProxyType({})
 #: The keyword of Simulation.gate/start that takes a command's parameter, by task kind.
 PARAMETER = {TaskKind.PUSH: "stroke_m", TaskKind.BOLT: "crew"}
 
@@ -43,14 +51,15 @@ class CommandOffers:
     """The legal commands of the env's agents (a mixin of FaceParallelEnv)."""
 
     sim: Simulation
-    offers: dict[str, dict[int, Task]]
+    offers: dict[str, Mapping[int, Task]]
     _setpoints: dict[tuple[str, int], float | str | None]
     _ready: list[tuple[Task, str | None]]
     _alternative: tuple[str, int, Task] | None
     _masks: np.ndarray
     _wait_only: np.ndarray
     _other_levels: list[int]
-    _agent_rows: dict[Task, tuple[str, int]]
+    _agent_rows: dict[Task, tuple[str, int, int]]
+    _first_ready: list[tuple[Task, str | None] | None]
     _row: dict[str, int]
     _permitted: dict[str, frozenset[int]]
     agent_of_robot: dict[str, str]
@@ -80,7 +89,8 @@ class CommandOffers:
                 self.deadlock = ", ".join(f"{t.id}: {why}" for t, why in self._ready)
             sim.advance(self.horizon_s)
         self._ready = []
-        self.offers = {a: {} for a in self.possible_agents}
+        self._first_ready = [None] * len(self.possible_agents)
+        self.offers = dict.fromkeys(self.possible_agents, NO_OFFERS)
         self._setpoints = {}
         self._alternative = None
         np.copyto(self._masks, self._wait_only)
@@ -133,79 +143,67 @@ class CommandOffers:
         order, so that the scheduler's choices reproduce scheduler_policy exactly."""
         sim = self.sim
         preempted: dict[str, str] = {}
-        started = False  # until a task starts, the gates read as _offer found them
-        if self._alternative is not None and self._alternative[2] in chosen:
-            sim.start(self._alternative[2])  # the pass's other way: its graph changes
-            started = True
+        # The pass's other way changes its graph: the first task of the way the cutter did
+        # not take leaves the ready tasks. Without it, every offered task is still ready.
+        switched = self._alternative is not None and self._alternative[2] in chosen
+        if switched:
+            sim.start(self._alternative[2])
+        started = switched  # until a task starts, the gates read as _offer found them
         for task, offered in self._ready:
-            if not sim.is_ready(task):
-                continue  # the first task of the pass's way the cutter did not take
-            agent, value = chosen.get(task, ("", None))
+            if switched and not sim.is_ready(task):
+                continue
+            pick = chosen.get(task)
+            if pick is None:
+                reason = sim.gate(task) if started else offered
+                if reason is not None:
+                    sim.note_blocked(task, reason)
+                continue
+            agent, value = pick
             param = {PARAMETER.get(task.kind, "setpoint_pa"): value}
             reason = sim.gate(task, **param) if started or value is not None else offered
             if reason is not None:
                 sim.note_blocked(task, reason)
-                if agent:
-                    preempted[agent] = reason
-            elif agent:
+                preempted[agent] = reason
+            else:
                 sim.start_gated(task, **param)  # gated just now, at this instant
                 started = True
         return preempted
 
     def _offer(self) -> bool:
-        """Gate every ready task; fill the masks. True when some command is legal."""
+        """Gate every ready task; fill the offers, the masks and each agent's first ready
+        task. True when some command is legal."""
         sim = self.sim
         gate = sim.gate
         self._ready = ready = [(task, gate(task)) for task in sim.ready_tasks()]
-        offers: dict[str, dict[int, Task]] = {a: {} for a in self.possible_agents}
-        setpoints: dict[tuple[str, int], float | None] = {}
+        offers: dict[str, Mapping[int, Task]] = dict.fromkeys(self.possible_agents, NO_OFFERS)
+        setpoints: dict[tuple[str, int], float | str | None] = {}
+        self._first_ready = first = [None] * len(self.possible_agents)
         masks = self._masks
         np.copyto(masks, self._wait_only)
-        for task, reason in ready:
-            if task.kind is TaskKind.PUSH:
-                legal = [] if reason is not None else [(action_of(task), None)]
-                if (reason is None or reason in STROKE_GATES) and not sim.pass_pushed_m[
-                    task.section
-                ]:
-                    half = self._half_pass_m()
-                    if gate(task, stroke_m=half) is None:
-                        legal.append((PUSH_HALF, half))
-                if not legal:
-                    continue
-            elif task.kind is TaskKind.BOLT:
-                if reason is not None:
-                    continue
-                legal = [(action_of(task), None)]
-                far = self._farther_crew(task)
-                if far is not None:
-                    legal.append((BOLT_FAR, far))
-            elif task.kind is not TaskKind.ADVANCE:
-                if reason is not None:
-                    continue
-                legal = [(action_of(task), None)]
-            elif reason is not None and reason not in PRESSURE_GATES:
+        for entry in ready:
+            task, reason = entry
+            agent, row, action = self._agent_row(task)
+            if first[row] is None:
+                first[row] = entry
+            if reason is not None and reason not in PARAMETER_GATES.get(task.kind, ()):
                 continue
-            else:
-                legal = [(action_of(task), None)] if reason is None else []
-                low, upper = sim.drive_window_pa(task)
-                for level in self._other_levels:
-                    pressure = low + LEVEL_FRACTION[LEVELS[level]] * (upper - low)
-                    if gate(task, pressure) is None:
-                        legal.append((action_of(task, level), pressure))
-            agent, row = self._agent_row(task)
+            legal = self._commands(task, action, reason)
+            if not legal:
+                continue
             own = offers[agent]
-            for index, pressure in legal:
+            if own is NO_OFFERS:
+                own = offers[agent] = {}
+            for index, value in legal:
                 if index not in own:
                     own[index] = task
-                    setpoints[agent, index] = pressure
+                    setpoints[agent, index] = value
                     masks[row, index] = 1
         self._alternative = None
         other = sim.pass_alternative()
         if other is not None:
-            index = action_of(other)
-            agent, row = self._agent_row(other)
+            agent, row, index = self._agent_row(other)
             if index not in offers[agent] and gate(other) is None:
-                offers[agent][index] = other
+                offers[agent] = {**offers[agent], index: other}
                 setpoints[agent, index] = None
                 masks[row, index] = 1
                 self._alternative = (agent, index, other)
@@ -213,11 +211,37 @@ class CommandOffers:
         self._setpoints = setpoints
         return bool(setpoints)
 
-    def _agent_row(self, task: Task) -> tuple[str, int]:
-        """The agent that commands ``task`` and its row in the masks and observations
-        (looked up once per task: the env asks at every event)."""
+    def _commands(
+        self, task: Task, action: int, reason: str | None
+    ) -> list[tuple[int, float | str | None]]:
+        """The legal commands of ready ``task`` (whose gate at its default parameter gave
+        ``reason``), as (action index, parameter), the default first."""
+        sim = self.sim
+        legal: list[tuple[int, float | str | None]] = [] if reason is not None else [(action, None)]
+        kind = task.kind
+        if kind is TaskKind.ADVANCE:
+            low, upper = sim.drive_window_pa(task)
+            for level in self._other_levels:
+                pressure = low + LEVEL_FRACTION[LEVELS[level]] * (upper - low)
+                if sim.gate(task, pressure) is None:
+                    legal.append((action + level - SET_LEVEL, pressure))
+        elif kind is TaskKind.PUSH:
+            if not sim.pass_pushed_m[task.section]:
+                half = self._half_pass_m()
+                if sim.gate(task, stroke_m=half) is None:
+                    legal.append((PUSH_HALF, half))
+        elif kind is TaskKind.BOLT:
+            far = self._farther_crew(task)
+            if far is not None:
+                legal.append((BOLT_FAR, far))
+        return legal
+
+    def _agent_row(self, task: Task) -> tuple[str, int, int]:
+        """The agent that commands ``task``, its row in the masks and observations and
+        the action that starts it (looked up once per task: the env asks at every
+        event)."""
         found = self._agent_rows.get(task)
         if found is None:
             agent = self._agent_of_task(task)
-            found = self._agent_rows[task] = (agent, self._row[agent])
+            found = self._agent_rows[task] = (agent, self._row[agent], action_of(task))
         return found

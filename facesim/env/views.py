@@ -6,7 +6,6 @@ A mixin of FaceParallelEnv (facesim.env.face_env), which holds the attributes it
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 import gymnasium
@@ -30,19 +29,13 @@ class FaceViews:
     flatten_observations: bool
     observation_key: str
     _observer: Observer
-    _ready: list[tuple[Task, str | None]]
+    _first_ready: list[tuple[Task, str | None] | None]  # CommandOffers's
     _masks: np.ndarray
     _plan_view: PlanView | None
     _live: LiveView | None
-    _agent_row: Callable[[Task], tuple[str, int]]  # CommandOffers's
 
     def _observations(self) -> dict[str, Any]:
-        first: list[tuple[Task, str | None] | None] = [None] * len(self.possible_agents)
-        for entry in self._ready:
-            row = self._agent_row(entry[0])[1]
-            if first[row] is None:
-                first[row] = entry
-        rows = self._observer.observations(first)
+        rows = self._observer.observations(self._first_ready)
         # Agents end together, so live agents are all of them, in the rows' order.
         if self.flatten_observations:
             return dict(zip(self.agents, rows, strict=True))
