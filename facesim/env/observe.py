@@ -21,6 +21,8 @@ from facesim.scenario.layout import FaceLayout
 from facesim.scenario.schema import Scenario
 from facesim.sim import Simulation
 
+ADVANCE, PUSH, PULL = TaskKind.ADVANCE, TaskKind.PUSH, TaskKind.PULL
+
 #: The observation layout, by index.
 OBS_FIELDS: tuple[str, ...] = (
     "is_cutter",  # 0-3: agent kind, one-hot
@@ -148,7 +150,11 @@ class Observer:
         self.low, self.high = obs_bounds(sim.scenario, lay)
         self.n_crews = len(sim.subsystems.crews)
         self.state_low, self.state_high = self._state_bounds()
-        self._obs = np.empty((len(agents), OBS_SIZE), np.float32)
+        # The differences are clipped in float64 to the float32 bounds (which float64
+        # holds exactly), then rounded: the same as rounding first, as rounding keeps order.
+        self._obs = np.empty((len(agents), OBS_SIZE))
+        self._low_rows = np.tile(self.low.astype(float), (len(agents), 1))
+        self._high_rows = np.tile(self.high.astype(float), (len(agents), 1))
         self._x = np.zeros(self.slots.size)
         self._x[: self.slots.cut] = self.constants
         m = len(agents)
@@ -195,16 +201,16 @@ class Observer:
 
     def _outcome(self, task: Task) -> Outcome | None:
         sim = self.sim
-        if task.kind is TaskKind.ADVANCE:
+        if task.kind is ADVANCE:
             tsr = sim.layout.tsrs_of_section(task.section)[task.tsr]
             moving = task.support
             stationary_pa = sim.state.setting_pressure_pa[tsr][2 - moving]
             return sim.predictor.advance_at(moving, sim.setpoints_pa[moving - 1], stationary_pa)
-        if task.kind is TaskKind.PUSH:
+        if task.kind is PUSH:
             if self.push is None:
                 self.push = sim.predictor.push_outcome(task, sim.state)
             return self.push
-        if task.kind is TaskKind.PULL:
+        if task.kind is PULL:
             return self.pull
         return None
 
@@ -283,9 +289,10 @@ class Observer:
         )
         x = self._quantities(ready)
         plus, minus = x.take(self.gather[section])
-        obs = np.subtract(plus, minus, out=self._obs, casting="same_kind")
-        np.maximum(obs, self.low, out=obs)
-        return np.minimum(obs, self.high, out=np.empty_like(obs))
+        obs = np.subtract(plus, minus, out=self._obs)
+        np.maximum(obs, self._low_rows, out=obs)
+        np.minimum(obs, self._high_rows, out=obs)
+        return obs.astype(np.float32)
 
     def _progress_values(self) -> tuple[float, float, float, int]:
         sim = self.sim

@@ -45,6 +45,7 @@ PARAMETER_GATES = {TaskKind.ADVANCE: PRESSURE_GATES, TaskKind.PUSH: STROKE_GATES
 NO_OFFERS: Mapping[int, Task] = MappingProxyType({})
 #: The keyword of Simulation.gate/start that takes a command's parameter, by task kind.
 PARAMETER = {TaskKind.PUSH: "stroke_m", TaskKind.BOLT: "crew"}
+ADVANCE, PUSH, BOLT = TaskKind.ADVANCE, TaskKind.PUSH, TaskKind.BOLT
 
 
 class CommandOffers:
@@ -104,9 +105,9 @@ class CommandOffers:
         for task, reason in self._ready:
             if self._agent_of_task(task) != agent:
                 continue
-            if index == BOLT_FAR and task.kind is TaskKind.BOLT:
+            if index == BOLT_FAR and task.kind is BOLT:
                 return reason or "no_farther_free_crew"
-            if index == PUSH_HALF and task.kind is TaskKind.PUSH:
+            if index == PUSH_HALF and task.kind is PUSH:
                 if self.sim.pass_pushed_m[task.section] > 0.0:
                     return "pass_already_halved"
                 return self.sim.gate(task, stroke_m=self._half_pass_m()) or "unknown"
@@ -219,18 +220,18 @@ class CommandOffers:
         sim = self.sim
         legal: list[tuple[int, float | str | None]] = [] if reason is not None else [(action, None)]
         kind = task.kind
-        if kind is TaskKind.ADVANCE:
+        if kind is ADVANCE:
             low, upper = sim.drive_window_pa(task)
             for level in self._other_levels:
                 pressure = low + LEVEL_FRACTION[LEVELS[level]] * (upper - low)
                 if sim.gate(task, pressure) is None:
                     legal.append((action + level - SET_LEVEL, pressure))
-        elif kind is TaskKind.PUSH:
+        elif kind is PUSH:
             if not sim.pass_pushed_m[task.section]:
                 half = self._half_pass_m()
                 if sim.gate(task, stroke_m=half) is None:
                     legal.append((PUSH_HALF, half))
-        elif kind is TaskKind.BOLT:
+        elif kind is BOLT:
             far = self._farther_crew(task)
             if far is not None:
                 legal.append((BOLT_FAR, far))

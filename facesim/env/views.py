@@ -39,8 +39,9 @@ class FaceViews:
         # Agents end together, so live agents are all of them, in the rows' order.
         if self.flatten_observations:
             return dict(zip(self.agents, rows, strict=True))
+        key = self.observation_key
         return {
-            a: {self.observation_key: obs, "action_mask": mask}
+            a: {key: obs, "action_mask": mask}
             for a, obs, mask in zip(self.agents, rows, self._masks.copy(), strict=True)
         }
 
