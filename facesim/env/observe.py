@@ -262,19 +262,19 @@ class Observer:
         slots = self.slots
         x = self._x
         self._write_face(x)
-        x[slots.busy_left : slots.busy] = np.fromiter(
+        t = sim.t
+        left = [until - t for until in sim.busy_until.values()]
+        x[slots.busy_left : slots.has] = np.fromiter(
             itertools.chain(
-                sim.busy_until.values(),
+                left,
                 (sim.state.cutter_y_m / self.face_m,),
                 self._progress_values(),
+                [1.0 if dt > 1e-9 else 0.0 for dt in left],
+                [dt / 3600.0 for dt in left],
             ),
             float,
-            slots.busy - slots.busy_left,
+            slots.has - slots.busy_left,
         )
-        left = x[slots.busy_left : slots.busy_left + len(self.agents)]
-        np.subtract(left, sim.t, out=left)
-        np.greater(left, 1e-9, out=x[slots.busy : slots.busy_h])
-        np.divide(left, 3600.0, out=x[slots.busy_h : slots.has])
         self._ready_fields(x, ready)
         return x
 
