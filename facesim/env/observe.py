@@ -21,6 +21,8 @@ from facesim.scenario.layout import FaceLayout
 from facesim.scenario.schema import Scenario
 from facesim.sim import Simulation
 
+ADVANCE, PUSH, PULL = TaskKind.ADVANCE, TaskKind.PUSH, TaskKind.PULL
+
 #: The observation layout, by index.
 OBS_FIELDS: tuple[str, ...] = (
     "is_cutter",  # 0-3: agent kind, one-hot
@@ -148,11 +150,18 @@ class Observer:
         self.low, self.high = obs_bounds(sim.scenario, lay)
         self.n_crews = len(sim.subsystems.crews)
         self.state_low, self.state_high = self._state_bounds()
-        self._obs = np.empty((len(agents), OBS_SIZE), np.float32)
+        # The differences are clipped in float64 to the float32 bounds (which float64
+        # holds exactly), then rounded: the same as rounding first, as rounding keeps order.
+        self._obs = np.empty((len(agents), OBS_SIZE))
+        self._low_rows = np.tile(self.low.astype(float), (len(agents), 1))
+        self._high_rows = np.tile(self.high.astype(float), (len(agents), 1))
         self._x = np.zeros(self.slots.size)
         self._x[: self.slots.cut] = self.constants
         m = len(agents)
         self._no_ready = np.array([0.0] * 3 * m + [MARGIN_CAP] * m + [0.0] * m)
+        #: The face's per-section quantities as ``_x`` holds them: (cut depths, conveyor
+        #: offsets, supports' advances, setting pressures), copies of the state's lists.
+        self._written: tuple[list, list, list, list] = ([], [], [], [])
 
     def attach(self, sim: Simulation) -> None:
         """Observe ``sim``, a new episode of the same scenario (seed aside)."""
@@ -192,16 +201,16 @@ class Observer:
 
     def _outcome(self, task: Task) -> Outcome | None:
         sim = self.sim
-        if task.kind is TaskKind.ADVANCE:
+        if task.kind is ADVANCE:
             tsr = sim.layout.tsrs_of_section(task.section)[task.tsr]
             moving = task.support
             stationary_pa = sim.state.setting_pressure_pa[tsr][2 - moving]
             return sim.predictor.advance_at(moving, sim.setpoints_pa[moving - 1], stationary_pa)
-        if task.kind is TaskKind.PUSH:
+        if task.kind is PUSH:
             if self.push is None:
                 self.push = sim.predictor.push_outcome(task, sim.state)
             return self.push
-        if task.kind is TaskKind.PULL:
+        if task.kind is PULL:
             return self.pull
         return None
 
@@ -225,34 +234,47 @@ class Observer:
                 if math.isfinite(outcome.force_limit_n):
                     x[slots.force + i] = outcome.force_peak_n / outcome.force_limit_n
 
+    def _write_face(self, x: np.ndarray) -> None:
+        """Write the per-section quantities into ``x`` where they differ from what it
+        holds: a step changes one or two of them (a cut, a push or a drive ended)."""
+        st = self.sim.state
+        slots = self.slots
+        cut, conveyor, supports, pressures = self._written
+        if st.cut_depth_m != cut:
+            cut[:] = st.cut_depth_m
+            x[slots.cut : slots.conveyor] = cut
+        if st.conveyor_offset_m != conveyor:
+            conveyor[:] = st.conveyor_offset_m
+            x[slots.conveyor : slots.supports] = conveyor
+        if st.support_x_m != supports:
+            supports[:] = [pair.copy() for pair in st.support_x_m]
+            x[slots.supports : slots.support_1_mean] = list(itertools.chain(*supports))
+            x[slots.support_1_mean : slots.pressures] = [
+                0.5 * (a[0] + b[0]) for a, b in zip(supports[::2], supports[1::2], strict=True)
+            ]
+        if st.setting_pressure_pa != pressures:
+            pressures[:] = [pair.copy() for pair in st.setting_pressure_pa]
+            x[slots.pressures : slots.busy_left] = [p / 1e6 for p in itertools.chain(*pressures)]
+
     def _quantities(self, ready: list[tuple[Task, str | None] | None]) -> np.ndarray:
         """The flat vector the observations are gathered from (layout in _Slots)."""
         sim = self.sim
-        st = sim.state
-        t = sim.t
-        supports = st.support_x_m
         slots = self.slots
         x = self._x
-        x[slots.cut : slots.busy] = np.fromiter(
+        self._write_face(x)
+        t = sim.t
+        left = [until - t for until in sim.busy_until.values()]
+        x[slots.busy_left : slots.has] = np.fromiter(
             itertools.chain(
-                st.cut_depth_m,
-                st.conveyor_offset_m,
-                itertools.chain.from_iterable(supports),
-                [0.5 * (a[0] + b[0]) for a, b in zip(supports[::2], supports[1::2], strict=True)],
-                itertools.chain.from_iterable(st.setting_pressure_pa),
-                sim.busy_until.values(),
-                (st.cutter_y_m / self.face_m,),
+                left,
+                (sim.state.cutter_y_m / self.face_m,),
                 self._progress_values(),
+                [1.0 if dt > 1e-9 else 0.0 for dt in left],
+                [dt / 3600.0 for dt in left],
             ),
             float,
-            slots.busy - slots.cut,
+            slots.has - slots.busy_left,
         )
-        pressures = x[slots.pressures : slots.pressures + 4 * self.n]
-        np.divide(pressures, 1e6, out=pressures)  # MPa
-        left = x[slots.busy_left : slots.busy_left + len(self.agents)]
-        np.subtract(left, t, out=left)
-        np.greater(left, 1e-9, out=x[slots.busy : slots.busy_h])
-        np.divide(left, 3600.0, out=x[slots.busy_h : slots.has])
         self._ready_fields(x, ready)
         return x
 
@@ -267,9 +289,10 @@ class Observer:
         )
         x = self._quantities(ready)
         plus, minus = x.take(self.gather[section])
-        obs = np.subtract(plus, minus, out=self._obs, casting="same_kind")
-        np.maximum(obs, self.low, out=obs)
-        return np.minimum(obs, self.high, out=np.empty_like(obs))
+        obs = np.subtract(plus, minus, out=self._obs)
+        np.maximum(obs, self._low_rows, out=obs)
+        np.minimum(obs, self._high_rows, out=obs)
+        return obs.astype(np.float32)
 
     def _progress_values(self) -> tuple[float, float, float, int]:
         sim = self.sim
