@@ -20,6 +20,7 @@ from facesim.scenario import derived
 from facesim.scenario.layout import FaceLayout
 from facesim.scenario.schema import Scenario
 from facesim.sim import Simulation
+from facesim.sim.ground import max_unsupported_m, predictor_of
 
 ADVANCE, PUSH, PULL = TaskKind.ADVANCE, TaskKind.PUSH, TaskKind.PULL
 
@@ -55,7 +56,7 @@ OBS_FIELDS: tuple[str, ...] = (
     "next_force_ratio",  # ... and its peak cylinder force / limit (0: no cylinder)
     "time_fraction",  # sim time / horizon
     "face_advance_webs",  # mean support 2 advance / web depth
-    "open_roof_fraction",  # unsupported roof area / the strategy's limit
+    "open_roof_fraction",  # unsupported roof area / what the ground at the cutter allows
     "cycles_done",
 )
 OBS_SIZE = len(OBS_FIELDS)
@@ -127,7 +128,6 @@ class Observer:
         self.n = lay.n_sections
         self.web_m = lay.web_depth_m
         self.face_m = lay.face_length_m
-        self.limit_m2 = sim.scenario.strategy.max_unsupported_length_m * self.web_m
         self.kinds = [agent_kind(a) for a in agents]
         self.sections = np.zeros(len(agents), np.intp)
         for i, (agent, kind) in enumerate(zip(agents, self.kinds, strict=True)):
@@ -145,8 +145,9 @@ class Observer:
         self.constants = [0.0, 1.0, *positions.tolist()]
         self.constants[self.slots.position + self.cutter_row] = 0.0  # read as cutter_y
         self.gather = [self._gather(s) for s in range(self.n)]  # by the cutter's section
-        self.pull = sim.predictor.pull_outcome()
-        self.push: Outcome | None = None
+        #: Each section model's push outcome, by whether the section's pan joint holds
+        #: (a push's force and margin hang on nothing else).
+        self.pushes: dict[tuple[int, bool], Outcome] = {}
         self.low, self.high = obs_bounds(sim.scenario, lay)
         self.n_crews = len(sim.subsystems.crews)
         self.state_low, self.state_high = self._state_bounds()
@@ -166,7 +167,7 @@ class Observer:
     def attach(self, sim: Simulation) -> None:
         """Observe ``sim``, a new episode of the same scenario (seed aside)."""
         self.sim = sim
-        self.push = None
+        self.pushes = {}
 
     def _gather(self, cutter_section: int) -> np.ndarray:
         """The (2, n_agents, OBS_SIZE) indices into the quantity vector: plus, minus."""
@@ -200,18 +201,29 @@ class Observer:
         return np.stack([plus, minus])
 
     def _outcome(self, task: Task) -> Outcome | None:
+        """The outcome the gates predict for ``task`` now: its section's ground model,
+        setpoint and believed friction (a detected fault lowers it), and for a push
+        whether the section's pan joint holds."""
         sim = self.sim
+        s = task.section
         if task.kind is ADVANCE:
-            tsr = sim.layout.tsrs_of_section(task.section)[task.tsr]
+            tsr = sim.layout.tsrs_of_section(s)[task.tsr]
             moving = task.support
             stationary_pa = sim.state.setting_pressure_pa[tsr][2 - moving]
-            return sim.predictor.advance_at(moving, sim.setpoints_pa[moving - 1], stationary_pa)
+            return predictor_of(sim, s).advance_at(
+                moving,
+                sim.setpoints_by_section[s][moving - 1],
+                stationary_pa,
+                sim.believed_friction[s],
+            )
         if task.kind is PUSH:
-            if self.push is None:
-                self.push = sim.predictor.push_outcome(task, sim.state)
-            return self.push
+            key = (id(predictor_of(sim, s)), sim.state.pan_joint_ok[s])
+            push = self.pushes.get(key)
+            if push is None:
+                push = self.pushes[key] = predictor_of(sim, s).push_outcome(task, sim.state)
+            return push
         if task.kind is PULL:
-            return self.pull
+            return predictor_of(sim, s).pull_outcome(sim.believed_friction[s])
         return None
 
     def _ready_fields(self, x: np.ndarray, ready: list[tuple[Task, str | None] | None]) -> None:
@@ -281,14 +293,8 @@ class Observer:
     def observations(self, ready: list[tuple[Task, str | None] | None]) -> np.ndarray:
         """The (n_agents, OBS_SIZE) observation matrix; ``ready[i]`` is agent i's first
         ready task and its gate reason (None when met), or None."""
-        st = self.sim.state
-        section = (
-            st.cutter_section
-            if st.cutter_section >= 0
-            else min(int(st.cutter_y_m // self.sim.layout.section_width_m), self.n - 1)
-        )
         x = self._quantities(ready)
-        plus, minus = x.take(self.gather[section])
+        plus, minus = x.take(self.gather[self._cutter_section()])
         obs = np.subtract(plus, minus, out=self._obs)
         np.maximum(obs, self._low_rows, out=obs)
         np.minimum(obs, self._high_rows, out=obs)
@@ -299,9 +305,20 @@ class Observer:
         return (
             sim.t / self.horizon_s,
             face_advance_fast_m(sim) / self.web_m,
-            sim.exposure.area_m2 / self.limit_m2,
+            sim.exposure.area_m2 / self._limit_m2(),
             len(sim.cycle_end_s),
         )
+
+    def _cutter_section(self) -> int:
+        """The section the cutter is cutting, or the one it stands at."""
+        st = self.sim.state
+        if st.cutter_section >= 0:
+            return st.cutter_section
+        return min(int(st.cutter_y_m // self.sim.layout.section_width_m), self.n - 1)
+
+    def _limit_m2(self) -> float:
+        """The cut roof area the ground at the cutter may leave open (a zone's span)."""
+        return max_unsupported_m(self.sim, self._cutter_section()) * self.web_m
 
     def _progress(self) -> np.ndarray:
         return np.array(self._progress_values(), np.float32)

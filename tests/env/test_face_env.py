@@ -248,3 +248,66 @@ def test_every_reward_term_is_registered() -> None:
         entry = registry.lookup(f"reward_{term}")
         assert entry.kind == "term"
         assert unit.endswith({"m": "_m", "m²·h": "_m2h", "": "s", "1": "_margin"}[entry.unit])
+
+
+def test_a_zones_ground_is_what_the_observations_see() -> None:
+    # face_30m through a panel whose weak roof (span 8 m, not 24 m) starts at the face's
+    # first web: the open roof is read against the zone's 8 m (it was read against 24 m),
+    # and a drive's predicted margin is the gates' own, from the section's ground model.
+    from facesim.env.observe import MARGIN_CAP
+    from facesim.scenario import scenario_from_dict
+    from facesim.scenario.loader import _to_table
+    from facesim.sim.ground import predictor_of
+
+    table = _to_table(load_scenario(SCENARIOS / "face_30m.toml"))
+    span = {"strategy.max_unsupported_length_m": 8.0}
+    table["panel"] = {
+        "length_m": 150.0,
+        "zones": [{"from_m": 0.0, "to_m": 100.0, "name": "weak", "set": span}],
+    }
+    env = face_env.parallel_env(scenario=scenario_from_dict(table, "weak"), run__fidelity="fast")
+    env.reset(seed=0)
+    sim = env.sim
+    web = sim.layout.web_depth_m
+    seen_open = seen_drive = False
+    for _ in range(400):
+        observations, *_ = env.step(scheduler_actions(env))
+        if not env.agents:
+            break
+        cutter = observations["cutter_0"]["observation"]
+        fraction = cutter[OBS_FIELDS.index("open_roof_fraction")]
+        assert fraction == pytest.approx(sim.exposure.area_m2 / (8.0 * web), rel=1e-6)
+        seen_open = seen_open or sim.exposure.area_m2 > 0
+        row = next((r for r in sim.ready_rows() if r.task.robots == ("group_0",)), None)
+        if row is not None and row.kind.value == "advance":
+            predicted = predictor_of(sim, 0).advance_at(
+                row.support,
+                sim.setpoints_by_section[0][row.support - 1],
+                sim.state.setting_pressure_pa[row.tsr][2 - row.support],
+                sim.believed_friction[0],
+            )
+            margin = observations["group_0"]["observation"][
+                OBS_FIELDS.index("next_friction_margin")
+            ]
+            assert margin == pytest.approx(min(predicted.friction_margin, MARGIN_CAP), rel=1e-6)
+            seen_drive = True
+    assert (seen_open, seen_drive) == (True, True)
+
+
+def test_a_push_on_a_broken_pan_joint_is_observed_as_stalled() -> None:
+    # The observed push outcome follows the section's pan joint: before the fix the
+    # episode's first push outcome stood for every later one, broken joints included.
+    from facesim.plan.tasks import Task, TaskKind
+
+    env = _env("face_30m")
+    env.reset(seed=0)
+    observer = env._observer
+    push = Task(0, TaskKind.PUSH, 2, passno=0)
+    healthy = observer._outcome(push)
+    env.sim.state.pan_joint_ok[2] = False
+    broken = observer._outcome(push)
+    assert (healthy.stalled, broken.stalled) == (False, True)
+    assert broken.force_peak_n == broken.force_limit_n  # at the cylinder's limit
+    assert healthy.force_peak_n < healthy.force_limit_n
+    env.sim.state.pan_joint_ok[2] = True
+    assert observer._outcome(push) is healthy
