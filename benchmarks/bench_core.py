@@ -155,7 +155,8 @@ def _env_steps_per_s(name: str, seconds: float) -> float:
 
     env = face_env.parallel_env(scenario=SCENARIOS / f"{name}.toml", run__fidelity="fast")
     rng = np.random.default_rng(0)
-    observations, _ = env.reset(seed=0)
+    episodes = 0
+    observations, _ = env.reset(seed=episodes)
     steps = 0
     start = time.perf_counter()
     while time.perf_counter() - start < seconds:
@@ -164,8 +165,9 @@ def _env_steps_per_s(name: str, seconds: float) -> float:
         picks = np.argmax(masks * rng.random(masks.shape), axis=1)
         observations, *_ = env.step(dict(zip(agents, picks.tolist(), strict=True)))
         steps += 1
-        if not env.agents:
-            observations, _ = env.reset()
+        if not env.agents:  # seeded episodes: both trees play the same ones
+            episodes += 1
+            observations, _ = env.reset(seed=episodes)
     return steps / (time.perf_counter() - start)
 
 
