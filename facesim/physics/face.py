@@ -42,7 +42,7 @@ from facesim.physics.commands import (
 from facesim.physics.conveyor import ConveyorPushes
 from facesim.physics.parts import FrictionPart, cold, make_cylinder, pin_length
 from facesim.physics.trace import FaceRecorder, FaceTrace
-from facesim.physics.tsr import SOLVER_ITERATIONS, TsrRig
+from facesim.physics.tsr import SOLVER_ITERATIONS, DriveMemo, TsrRig
 from facesim.scenario.layout import FaceLayout
 from facesim.scenario.schema import Scenario
 
@@ -88,10 +88,10 @@ class FaceWorld(ConveyorPushes):
         self.p_max_pa = float(floor_max_pressure(floor.ucs_pa, floor.c))
         self.space = pymunk.Space()
         self.space.iterations = SOLVER_ITERATIONS
+        memo = DriveMemo()
+        x1, x2 = layout.support_1_x_m, layout.support_2_x_m
         self.rigs = [
-            TsrRig(
-                robots.tsr, f"tsr{j}", y, layout.support_1_x_m, layout.support_2_x_m, self.p_max_pa
-            )
+            TsrRig(robots.tsr, f"tsr{j}", y, x1, x2, self.p_max_pa, memo)
             for j, y in enumerate(layout.tsr_y_m.tolist())
         ]
         self._build_conveyor()

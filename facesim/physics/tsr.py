@@ -10,6 +10,7 @@ thrust / area ratio (pull). Each part's base setting pressure is state.
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
@@ -79,6 +80,46 @@ class RampResult:
     trace: TsrTrace
 
 
+@dataclass(frozen=True, eq=False)
+class _Replay:
+    """What a drive left: its result and where its two parts stopped (plan x)."""
+
+    result: DriveResult
+    support_1_x_m: float
+    support_2_x_m: float
+
+
+class DriveMemo:
+    """The last drives stepped by rigs that share their parameters, to replay bit for bit.
+
+    A drive steps its rig's two parts, its cylinder and the stationary part's pivot,
+    started at rest and cold, in a space that holds nothing else; both parts lie on
+    one line along x, so no step depends on where along the face the TSR stands
+    (every difference in y is exactly zero). Its outcome is then a function of the
+    key :meth:`TsrRig.drive` forms: the parts' plan x, pressures and friction, the
+    cylinder's force, the stroke and profile, the step and the solver's iterations.
+    In a cycle every TSR makes the same drives from the same advances, so each kind
+    is stepped once and replayed. Holds the last ``size`` drives.
+    """
+
+    def __init__(self, size: int = 64) -> None:
+        self.size = size
+        self._replays: OrderedDict[tuple, _Replay] = OrderedDict()
+
+    def get(self, key: tuple) -> _Replay | None:
+        """The replay of the drive stepped with ``key``, if it is held."""
+        replay = self._replays.get(key)
+        if replay is not None:
+            self._replays.move_to_end(key)
+        return replay
+
+    def put(self, key: tuple, replay: _Replay) -> None:
+        """Hold ``replay`` under ``key``, dropping the oldest drive past ``size``."""
+        self._replays[key] = replay
+        if len(self._replays) > self.size:
+            self._replays.popitem(last=False)
+
+
 class TsrRig:
     """The bodies, cylinder and pressures of one TSR, independent of any space.
 
@@ -88,14 +129,23 @@ class TsrRig:
         y_m: plan position along the face.
         x1_m, x2_m: plan x of the centres of support 1 and support 2 (x1 > x2).
         p_max_pa: floor limit on every base pressure.
+        memo: drives of rigs with the same ``tsr`` to replay (None: every drive is stepped).
     """
 
     def __init__(
-        self, tsr: TsrRobotParams, name: str, y_m: float, x1_m: float, x2_m: float, p_max_pa: float
+        self,
+        tsr: TsrRobotParams,
+        name: str,
+        y_m: float,
+        x1_m: float,
+        x2_m: float,
+        p_max_pa: float,
+        memo: DriveMemo | None = None,
     ) -> None:
         m = tsr.model
         self.tsr = tsr
         self.name = name
+        self.memo = memo
         self.p_max_pa = p_max_pa
         self.support_1 = FrictionPart(f"{name}.support_1", m.m1, x1_m, y_m, m.fs, m.fd, m.v_st)
         self.support_2 = FrictionPart(f"{name}.support_2", m.m2, x2_m, y_m, m.fs, m.fd, m.v_st)
@@ -178,6 +228,62 @@ class TsrRig:
         moving, stationary = self.part(support), self.part(3 - support)
         moving.stribeck = stribeck
         stationary.stribeck = stribeck
+        key = None
+        if self.memo is not None and not record:
+            key = self._drive_key(space, dt_s, support, stroke_m, profile)
+        replay = None if key is None else self.memo.get(key)
+        if replay is None:
+            result = self._step_drive(space, dt_s, support, stroke_m, profile, record, record_every)
+            if key is not None:
+                b1, b2 = self.bodies
+                self.memo.put(key, _Replay(result, b1.position.x, b2.position.x))
+        else:
+            result = replay.result
+            ends = (replay.support_1_x_m, replay.support_2_x_m)
+            for body, x in zip(self.bodies, ends, strict=True):
+                body.position = (x, body.position.y)
+        self.set_pressure(support, own_pressure)
+        return result
+
+    def _drive_key(
+        self,
+        space: pymunk.Space,
+        dt_s: float,
+        support: int,
+        stroke_m: float,
+        profile: DriveProfile,
+    ) -> tuple | None:
+        """Everything a drive's steps depend on (see :class:`DriveMemo`), or None if it
+        cannot be replayed: the space holds other bodies, or the parts are off one line."""
+        b1, b2 = self.bodies
+        if space.bodies or space.constraints or b1.position.y != b2.position.y:
+            return None
+        return (
+            b1.position.x,
+            b2.position.x,
+            support,
+            stroke_m,
+            profile,
+            *self.pressure_pa,
+            *((p.fs, p.fd, p.v_st, p.stribeck) for p in (self.support_1, self.support_2)),
+            self.cylinder_factor,
+            dt_s,
+            space.iterations,
+        )
+
+    def _step_drive(
+        self,
+        space: pymunk.Space,
+        dt_s: float,
+        support: int,
+        stroke_m: float,
+        profile: DriveProfile,
+        record: bool,
+        record_every: int,
+    ) -> DriveResult:
+        """Step a drive of ``support`` along ``profile``, in ``space`` for the move only."""
+        ext0 = self.extension_m
+        moving, stationary = self.part(support), self.part(3 - support)
         sign = 1.0 if support == 1 else -1.0
         pin = self.cylinder = cold(self.cylinder)
         pin.max_force = (
@@ -233,7 +339,6 @@ class TsrRig:
             if trace is None
             else trace.freeze(steps // record_every, self, dt_s * record_every)
         )
-        self.set_pressure(support, own_pressure)
         forces = forces[:steps]
         return DriveResult(
             support=support,

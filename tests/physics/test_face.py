@@ -208,6 +208,33 @@ def test_advance_support_matches_the_single_tsr() -> None:
     assert world.tsr_x_m()[3, 0] == pytest.approx(world.layout.support_1_x_m + 0.8, abs=1e-6)
 
 
+def _drives(world: FaceWorld, tsrs: range) -> list[tuple]:
+    """Support 1 then support 2 of each of ``tsrs`` driven by one web: per drive, its
+    peak force and margin and where the two parts stopped."""
+    out = []
+    for j in tsrs:
+        for support in (1, 2):
+            result = world.run(AdvanceSupport(j, support, 0.8))
+            out.append((result.peak_cylinder_force_n, result.min_friction_margin_n))
+            out.append(tuple(world.tsr_x_m()[j]))
+    return out
+
+
+def test_drives_replayed_from_the_memo_equal_drives_stepped_bit_for_bit() -> None:
+    replayed, stepped = _world(30.0), _world(30.0)
+    for rig in stepped.rigs:
+        rig.memo = None
+    tsrs = range(4)
+    assert _drives(replayed, tsrs) == _drives(stepped, tsrs)
+    memo = replayed.rigs[0].memo
+    assert len(memo._replays) == 2  # two kinds of drive, stepped once each
+    # Another pressure is another drive: it is stepped, and its force differs.
+    rated = replayed.run(AdvanceSupport(4, 1, 0.8)).peak_cylinder_force_n
+    higher = replayed.run(AdvanceSupport(5, 1, 0.8, 0.15e6)).peak_cylinder_force_n
+    assert len(memo._replays) == 3
+    assert higher > rated
+
+
 def test_cutter_and_hold_take_time_without_steps() -> None:
     world = _world(30.0)
     move = world.run(MoveCutter(15.0))
