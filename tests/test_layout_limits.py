@@ -15,7 +15,7 @@ MODULE_LINES = 600
 CLASS_LINES = 300
 #: Classes past CLASS_LINES, by ``module:Class``, with the most lines each may have.
 OVERSIZED = {
-    "physics/face.py:FaceWorld": 415,
+    "physics/face.py:FaceWorld": 302,
     "physics/conveyor.py:ConveyorPushes": 335,
     "viz/plan_view.py:PlanView": 446,
 }

@@ -160,16 +160,14 @@ class ConveyorPushes:
 
     def _cold_push(self, window: range) -> None:
         """Start a push's cylinders, guides and the window's pan constraints cold."""
-        self.push_rams = [cold(ram) for ram in self.push_rams]
-        self.push_guides = [cold(guide) for guide in self.push_guides]
-        self.end_rams = {cold(ram): support for ram, support in self.end_rams.items()}
-        self._index_push_cylinders()
+        for constraint in (*self.push_rams, *self.push_guides, *self.end_rams):
+            cold(constraint)
         for i in window:
-            pivot, gear = self.pan_friction[i]
-            self.pan_friction[i] = (cold(pivot), cold(gear))
+            for constraint in self.pan_friction[i]:
+                cold(constraint)
         for i in range(window.start, window.stop - 1):
-            joint, limit = self.pan_joints[i]
-            self.pan_joints[i] = (cold(joint), cold(limit))
+            for constraint in self.pan_joints[i]:
+                cold(constraint)
 
     def pan_xy_m(self) -> np.ndarray:
         """(n_pans, 2) plan centres of the pans."""

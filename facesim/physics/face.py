@@ -10,9 +10,9 @@ idle face costs nothing and a step costs the same on a 15 m and a 200 m face.
   part on the floor that may yaw, so the two parallel cylinders share its pull equally
   (with the yaw locked the split is statically indeterminate and pymunk loads one
   cylinder more than the other).
-- A set part has slipped when its friction saturated and it slid more than
-  ``_SLIP_DISTANCE_M`` during a command: the iterative solver lets a part that holds
-  well within its friction creep by solver residuals, which is not a slip.
+- A set part has slipped when its friction saturated and it slid more than 1 mm
+  during a command (:mod:`facesim.physics.stepping`): the iterative solver lets a part
+  that holds well within its friction creep by solver residuals, which is not a slip.
 - The cutter and the end supports are kinematic: they move by whole moves of known
   duration (a traverse at cutting or flitting speed, an end-support move) with no
   small steps.
@@ -27,7 +27,6 @@ import pymunk
 
 from facesim.errors import UserInputError
 from facesim.model import drive_profile, floor_max_pressure
-from facesim.physics import chipmunk as cp
 from facesim.physics.commands import (
     AdvanceEndSupport,
     AdvanceSupport,
@@ -41,7 +40,8 @@ from facesim.physics.commands import (
 )
 from facesim.physics.conveyor import ConveyorPushes
 from facesim.physics.parts import FrictionPart, cold, make_cylinder, pin_length
-from facesim.physics.trace import FaceRecorder, FaceTrace
+from facesim.physics.stepping import Move, step_move
+from facesim.physics.trace import FaceTrace
 from facesim.physics.tsr import SOLVER_ITERATIONS, DriveMemo, TsrRig
 from facesim.scenario.layout import FaceLayout
 from facesim.scenario.schema import Scenario
@@ -58,16 +58,6 @@ __all__ = [
     "PullPlatform",
     "PushConveyor",
 ]
-
-_STALL_FORCE_FRACTION = 0.999
-# A set part loaded to this share of its friction may start to slide: its friction
-# limit follows its speed from the next step; below it, it sticks at static friction.
-_NEAR_SLIP_FRACTION = 0.9
-_STALL_LAG_M = 1e-3  # a cylinder at its limit force this far behind its stroke has stalled
-_SLIP_DISTANCE_M = 1e-3  # a set part that slides more than 1 mm has slipped
-# A push the conveyor solves accurately (ConveyorPushes) is stepped this finely.
-_ACCURATE_ITERATIONS = 200
-_ACCURATE_SUBSTEPS = 8
 
 
 class FaceWorld(ConveyorPushes):
@@ -271,14 +261,14 @@ class FaceWorld(ConveyorPushes):
             rig.support_1.hold(space)
             rig.support_2.hold(space)
             held += [rig.support_1, rig.support_2]
-            rig.cylinder = cold(rig.cylinder)
+            cold(rig.cylinder)
             rig.cylinder.max_force = tsr.thrust_limit_n / tsr.area_ratio
             rig.cylinder.distance = pin_length(rig.cylinder)
             rams.append(rig.cylinder)
         platform.drive(space)
         platform.body.angular_velocity = 0.0
         for j in lay.tsrs_of_section(cmd.section):
-            self.pull_rams[j] = cold(self.pull_rams[j])
+            cold(self.pull_rams[j])
         pulls = [self.pull_rams[j] for j in lay.tsrs_of_section(cmd.section)]
         rated_s = plat_params.pull_duration_s
         duration = rated_s / cmd.speed_fraction
@@ -349,130 +339,19 @@ class FaceWorld(ConveyorPushes):
         group_margin: bool = False,
         accurate_above_n: float = math.inf,
     ) -> MoveResult:
-        """Step the space along the driven cylinders' targets; watch for stalls and slips.
-
-        Each step of ``dt_s`` is ``substeps`` space steps along a linear share of the
-        step's target change. ``group_margin`` counts the set parts' friction together.
-        From the step a driven cylinder's force passes ``accurate_above_n`` on, the space
-        is solved in ``_ACCURATE_SUBSTEPS`` of ``_ACCURATE_ITERATIONS`` each.
-        """
-        dt = self.dt_s / substeps
-        inv_dt = 1.0 / dt
-        n = len(driven[0][1]) if driven else 0
-        step, c_space = cp.space_step, cp.space_of(self.space)
-        set_distance, impulse, angle = cp.set_pin_distance, cp.impulse, cp.angle
-        c_driven = [cp.constraint_of(pin) for pin, _ in driven]
-        stall_n = [_STALL_FORCE_FRACTION * pin.max_force for pin, _ in driven]
-        c_pivots = [cp.constraint_of(part.pivot) for part in held]
-        c_pans = [cp.body_of(pan) for pan in pans]
-        limits = [part.breakaway_n for part in held]
-        starts = [part.body.position for part in held]
-        resisted = [0.0] * len(held)
-        saturated = [False] * len(held)
-        loaded = [False] * len(held)  # held at rest (hold()), at static friction
+        """Step the space along the driven cylinders' targets (:func:`step_move`)."""
         pressures = [self._setting_pressure_pa(part) for part in held]
-        previous = [pin.distance for pin, _ in driven]
-        fractions = [(s + 1) / substeps for s in range(substeps)]
-        along = [0.0] * len(moving_parts)  # the moving parts start at rest
-        peak = peak_total = articulation = 0.0
-        stalled = False
-        rows = n // record_every
-        rec = (
-            FaceRecorder(rows, len(bodies), len(cylinders), len(held), len(pans))
-            if record
-            else None
-        )
-        steps = n
-        for k in range(n):
-            for i, part in enumerate(held):  # a part that sticks keeps its static friction
-                if loaded[i]:
-                    part.update_pivot()
-            for frac in fractions:
-                for i, (_, targets) in enumerate(driven):
-                    set_distance(c_driven[i], previous[i] + (targets[k] - previous[i]) * frac)
-                for i, part in enumerate(moving_parts):
-                    part.apply_friction(1.0, 0.0, along[i])
-                step(c_space, dt)
-                for i, part in enumerate(moving_parts):
-                    along[i] = part.keep_on_drive(1.0, 0.0)
-            for i, part in enumerate(held):  # the step's last sub-step
-                force = impulse(c_pivots[i]) * inv_dt
-                limit = part.pivot_force_n
-                loaded[i] = force >= _NEAR_SLIP_FRACTION * limit
-                if force > resisted[i]:
-                    resisted[i] = force
-                    saturated[i] |= force >= _STALL_FORCE_FRACTION * limit
-            total = 0.0
-            for i, (pin, targets) in enumerate(driven):
-                previous[i] = targets[k]
-                force = impulse(c_driven[i]) * inv_dt
-                total += force
-                if force > peak:
-                    peak = force
-                if force >= stall_n[i]:
-                    stalled |= abs(pin_length(pin) - pin.distance) > _STALL_LAG_M
-            if pans:
-                angles = [angle(c) for c in c_pans]
-                bent = max(abs(b - a) for a, b in zip(angles[:-1], angles[1:], strict=True))
-                articulation = max(articulation, bent)
-            if peak > accurate_above_n and substeps < _ACCURATE_SUBSTEPS:
-                self.space.iterations = _ACCURATE_ITERATIONS
-                substeps = _ACCURATE_SUBSTEPS
-                dt = self.dt_s / substeps
-                inv_dt = 1.0 / dt
-                fractions = [(s + 1) / substeps for s in range(substeps)]
-            if total > peak_total:
-                peak_total = total
-            if rec is not None and (k + 1) % record_every == 0:
-                rec.write(
-                    (k + 1) // record_every - 1,
-                    bodies,
-                    cylinders,
-                    held,
-                    limits,
-                    pressures,
-                    pans,
-                    inv_dt,
-                    self.layout.conveyor_x_m,
-                )
-            if stalled:
-                steps = k + 1
-                break
-        for body in bodies:  # pymunk moves positions at the start of the next step
-            body.position = body.position + body.velocity * dt
-        slipped = tuple(
-            sorted(
-                part.name
-                for part, start, sat in zip(held, starts, saturated, strict=True)
-                if sat and (part.body.position - start).length > _SLIP_DISTANCE_M
-            )
-        )
-        for part, start in zip(held, starts, strict=True):
-            if part.name not in slipped:  # it stuck: its creep was the solver's residual
-                part.body.position = start
-        margin_n = min((lim - f for lim, f in zip(limits, resisted, strict=True)), default=math.inf)
-        if group_margin:
-            margin = sum(limits) / peak_total - 1.0 if peak_total > 0 else math.inf
-        else:
-            margin = min(
-                (lim / f - 1.0 for lim, f in zip(limits, resisted, strict=True) if f > 0),
-                default=math.inf,
-            )
-        return MoveResult(
-            duration_s=steps * self.dt_s,
-            peak_cylinder_force_n=peak,
-            peak_total_force_n=peak_total,
-            min_friction_margin_n=margin_n,
-            friction_margin=margin,
-            stalled=stalled,
-            slipped=bool(slipped),
-            slipped_parts=slipped,
-            bodies=tuple(names),
-            final_xy_m=np.array([tuple(b.position) for b in bodies]),
-            trace=None
-            if rec is None
-            else rec.freeze(steps // record_every, self.dt_s * record_every),
-            peak_articulation_rad=articulation,
+        move = Move(driven, cylinders, moving_parts, held, bodies, names, pans, pressures)
+        return step_move(
+            self.space,
+            self.dt_s,
+            move,
+            record,
+            record_every,
+            substeps,
+            group_margin,
+            accurate_above_n,
+            self.layout.conveyor_x_m,
         )
 
     def _setting_pressure_pa(self, part: FrictionPart) -> float:

@@ -13,7 +13,6 @@ Parts not involved in a move are left out of the space and cost nothing.
 
 from __future__ import annotations
 
-import copy
 import math
 from typing import TypeVar
 
@@ -150,7 +149,7 @@ class FrictionPart:
         b = self.body
         b.velocity = (0.0, 0.0)
         b.force = (0.0, 0.0)
-        self.pivot = cold(self.pivot)
+        cold(self.pivot)
         self.pivot.a.position = b.position
         self.update_pivot(0.0)
         space.add(b, self.pivot)
@@ -194,7 +193,8 @@ def check_pressure(
 
 
 def cold(constraint: _C) -> _C:
-    """A copy of ``constraint`` (same bodies, anchors and limits) that carries no impulse.
+    """``constraint`` (same bodies, anchors and limits) with no impulse carried: started
+    cold in place (:func:`facesim.physics.chipmunk.start_cold`); it is returned.
 
     Chipmunk warm-starts every constraint from the impulse it accumulated on the last
     step it took part in, scaled by the ratio of the new step to the space's last one.
@@ -203,7 +203,8 @@ def cold(constraint: _C) -> _C:
     that kick, not the load, drove support 1's first drive step to the 600 kN relief.
     Every move therefore starts its constraints cold, with the bodies at rest.
     """
-    return copy.copy(constraint)
+    cp.start_cold(constraint)
+    return constraint
 
 
 def make_cylinder(

@@ -285,7 +285,7 @@ class TsrRig:
         ext0 = self.extension_m
         moving, stationary = self.part(support), self.part(3 - support)
         sign = 1.0 if support == 1 else -1.0
-        pin = self.cylinder = cold(self.cylinder)
+        pin = cold(self.cylinder)
         pin.max_force = (
             self.cylinder_factor
             * self.tsr.thrust_limit_n
