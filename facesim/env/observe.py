@@ -217,10 +217,11 @@ class Observer:
                 sim.believed_friction[s],
             )
         if task.kind is PUSH:
-            key = (id(predictor_of(sim, s)), sim.state.pan_joint_ok[s])
+            predictor = predictor_of(sim, s)
+            key = (id(predictor), sim.state.pan_joint_ok[s])
             push = self.pushes.get(key)
             if push is None:
-                push = self.pushes[key] = predictor_of(sim, s).push_outcome(task, sim.state)
+                push = self.pushes[key] = predictor.push_outcome(task, sim.state)
             return push
         if task.kind is PULL:
             return predictor_of(sim, s).pull_outcome(sim.believed_friction[s])
